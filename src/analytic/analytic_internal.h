@@ -1,0 +1,68 @@
+/* analytic internals: the regime description shared by the hybrid driver and the two
+ * segment solvers (closed form and RK45). Tests include this on purpose. */
+#ifndef MOLE_ANALYTIC_INTERNAL_H
+#define MOLE_ANALYTIC_INTERNAL_H
+
+#include "analytic.h"
+
+/* state vector layout: y = x0 x1 x2 v0 v1 v2 (m, m/s) */
+enum { Y_X0 = 0, Y_X1, Y_X2, Y_V0, Y_V1, Y_V2, Y_N };
+
+/* the linear dynamics of one regime: for each active body i,
+ * M_i a_i = F_i - sum_j K_ij x_j; inactive bodies (a stuck housing) keep x and have v = 0 */
+typedef struct Dynamics {
+    double mass[3];   /* kg */
+    double K[3][3];   /* N/m, symmetric */
+    double F[3];      /* N, constant forcing (spring preload, friction) */
+    bool active[3];
+} Dynamics;
+
+/* an event function g(y) = a . y + c; the event fires when g reaches zero from above */
+typedef struct EventFn {
+    double a[Y_N];
+    double c;
+} EventFn;
+
+#define MAX_EVENT_FNS 6
+
+/* what a segment solver reports */
+typedef struct SegmentResult {
+    int fired;          /* index of the event that fired first, -1 if t_limit came first */
+    double t;           /* s, time of the event (or t_limit) */
+    double y[Y_N];      /* state there */
+    long steps;         /* integrator steps or marcher evaluations */
+} SegmentResult;
+
+/* integrates the regime from (t0, y0) until the first event or t_limit, pushing samples
+ * due in [t0, t) to traj (may be NULL). Returns MOLE_OK or a failure with err set. */
+typedef MoleStatus (*SegmentSolver)(void* ctx, const Dynamics* d, const EventFn* ev, int nev,
+                                    double t0, const double y0[Y_N], double t_limit,
+                                    MoleTrajectory* traj, SegmentResult* res, MoleError* err);
+
+/* the hybrid driver: regimes, events and transitions of the paper's model */
+MoleStatus mole_hybrid_run(const MoleParams* p, SegmentSolver solve, void* ctx,
+                           MoleTrajectory* traj, MoleStroke* out, MoleError* err);
+
+/* closed-form solver (exact.c) and RK45 solver (rk45.c) */
+MoleStatus mole_exact_segment(void* ctx, const Dynamics* d, const EventFn* ev, int nev,
+                              double t0, const double y0[Y_N], double t_limit,
+                              MoleTrajectory* traj, SegmentResult* res, MoleError* err);
+
+typedef struct Rk45Options {
+    double rtol, atol;
+    double h;            /* step carried from one segment to the next; 0 = pick one */
+    long max_steps;
+} Rk45Options;
+
+MoleStatus mole_rk45_segment(void* ctx, const Dynamics* d, const EventFn* ev, int nev,
+                             double t0, const double y0[Y_N], double t_limit,
+                             MoleTrajectory* traj, SegmentResult* res, MoleError* err);
+
+/* the time derivative of the state under d (shared so both solvers see the same model) */
+void mole_dynamics_rhs(const Dynamics* d, const double y[Y_N], double dy[Y_N]);
+
+/* symmetric eigen-decomposition of an n x n matrix (n <= 3) by cyclic Jacobi:
+ * A = V diag(lambda) V^T, columns of V are the eigenvectors */
+void mole_sym_eigen(int n, const double A[3][3], double lambda[3], double V[3][3]);
+
+#endif

@@ -1,0 +1,21 @@
+/* analytic: the two public engines, each the hybrid driver with its segment solver */
+#include "analytic_internal.h"
+
+MoleStatus mole_analytic_run(const MoleParams* p, const MoleRunOptions* opt, MoleStroke* out,
+                             MoleError* err)
+{
+    mole_stroke_init(out, MOLE_ENGINE_ANALYTIC);
+    return mole_hybrid_run(p, mole_exact_segment, NULL, opt ? opt->traj : NULL, out, err);
+}
+
+MoleStatus mole_rk45_run(const MoleParams* p, const MoleRunOptions* opt, MoleStroke* out,
+                         MoleError* err)
+{
+    mole_stroke_init(out, MOLE_ENGINE_RK45);
+    Rk45Options o = {.rtol = 1e-10, .atol = 1e-12, .h = 0, .max_steps = 10000000};
+    if (opt && opt->rtol > 0)
+        o.rtol = opt->rtol;
+    if (opt && opt->atol > 0)
+        o.atol = opt->atol;
+    return mole_hybrid_run(p, mole_rk45_segment, &o, opt ? opt->traj : NULL, out, err);
+}

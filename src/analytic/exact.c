@@ -1,0 +1,337 @@
+/* analytic: the closed-form segment solver.
+ *
+ * In one regime the active bodies obey M x'' = F - K x (constant F), so in the mass-weighted
+ * modal coordinates eta = V^T M^(1/2) x of A = M^(-1/2) K M^(-1/2) every mode is either a
+ * harmonic oscillator with a constant load or, for a zero eigenvalue (a free housing or a
+ * free hammer), a uniformly accelerated coordinate. Each event function g = a . y + c then
+ * reads g(tau) = p0 + p1 tau + p2 tau^2 + sum_k (A_k cos w_k tau + B_k sin w_k tau).
+ *
+ * Root location: with L2 >= |g''| everywhere, g(tau + h) >= g + g' h - L2 h^2 / 2, so g stays
+ * positive for h below the first root of that parabola; stepping by it can never jump over a
+ * root (a short dip below zero is found) and never reports one that is not there (a near
+ * miss stays positive and is stepped past). Close to a simple root the steps converge
+ * quadratically. Zeros at the start of a regime (the housing's velocity when it starts to
+ * slip) are stepped off with the second or third derivative (L3 >= |g'''|). */
+#include "analytic_internal.h"
+
+#include <math.h>
+#include <string.h>
+
+/* relative size of the floating-point noise on g: cos of large arguments and the sums of
+ * modal terms lose about 1e-13; 1e-12 keeps well clear and is still tiny (1e-12 m/s) */
+#define NOISE_REL 1e-12
+#define MAX_EVALS 1000000L
+
+typedef struct Modal {
+    int n;              /* number of active bodies */
+    int dof[3];         /* their indices */
+    double T[3][3];     /* x_dof[i] = sum_k T[i][k] eta_k: V / sqrt(M) */
+    bool zero[3];       /* mode k has a zero eigenvalue */
+    double omega[3];    /* rad/s */
+    /* oscillating mode: eta = P + C cos(w tau) + S sin(w tau);
+     * zero mode: eta = P + C tau + S tau^2 / 2 (P, C, S = eta0, eta'0, load) */
+    double P[3], C[3], S[3];
+    double y0[Y_N];     /* state at tau = 0 (inactive bodies keep it) */
+} Modal;
+
+/* g(tau) = p0 + p1 tau + p2 tau^2 + sum_k A_k cos + B_k sin */
+typedef struct GForm {
+    double p0, p1, p2;
+    double A[3], B[3];
+    double L2, L3;      /* bounds on |g''| and |g'''| */
+    double scale;       /* magnitude of the terms, for the noise floor */
+} GForm;
+
+void mole_sym_eigen(int n, const double Ain[3][3], double lambda[3], double V[3][3])
+{
+    double A[3][3];
+    memcpy(A, Ain, sizeof A);
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            V[i][j] = i == j ? 1.0 : 0.0;
+    for (int sweep = 0; sweep < 50; sweep++) {
+        double off = 0.0, diag = 0.0;
+        for (int i = 0; i < n; i++) {
+            diag += A[i][i] * A[i][i];
+            for (int j = i + 1; j < n; j++)
+                off += A[i][j] * A[i][j];
+        }
+        if (off <= 1e-34 * diag || off == 0.0)
+            break;
+        for (int p = 0; p < n; p++) {
+            for (int q = p + 1; q < n; q++) {
+                if (A[p][q] == 0.0)
+                    continue;
+                /* Jacobi rotation zeroing A[p][q] (Golub & Van Loan 8.5.2) */
+                double theta = (A[q][q] - A[p][p]) / (2.0 * A[p][q]);
+                double t = (theta >= 0 ? 1.0 : -1.0) / (fabs(theta) + sqrt(theta * theta + 1.0));
+                double c = 1.0 / sqrt(t * t + 1.0), s = t * c;
+                for (int k = 0; k < n; k++) {
+                    double akp = A[k][p], akq = A[k][q];
+                    A[k][p] = c * akp - s * akq;
+                    A[k][q] = s * akp + c * akq;
+                }
+                for (int k = 0; k < n; k++) {
+                    double apk = A[p][k], aqk = A[q][k];
+                    A[p][k] = c * apk - s * aqk;
+                    A[q][k] = s * apk + c * aqk;
+                }
+                for (int k = 0; k < n; k++) {
+                    double vkp = V[k][p], vkq = V[k][q];
+                    V[k][p] = c * vkp - s * vkq;
+                    V[k][q] = s * vkp + c * vkq;
+                }
+            }
+        }
+    }
+    for (int i = 0; i < n; i++)
+        lambda[i] = A[i][i];
+}
+
+static void modal_init(const Dynamics* d, const double y0[Y_N], Modal* m)
+{
+    memset(m, 0, sizeof *m);
+    memcpy(m->y0, y0, sizeof m->y0);
+    for (int i = 0; i < 3; i++)
+        if (d->active[i])
+            m->dof[m->n++] = i;
+    int n = m->n;
+    double sq[3], A[3][3] = {{0}}, Fe[3];
+    for (int i = 0; i < n; i++) {
+        int bi = m->dof[i];
+        sq[i] = sqrt(d->mass[bi]);
+        /* load of the active body, with the inactive bodies' springs folded in */
+        Fe[i] = d->F[bi];
+        for (int j = 0; j < 3; j++)
+            if (!d->active[j])
+                Fe[i] -= d->K[bi][j] * y0[j];
+    }
+    for (int i = 0; i < n; i++)
+        for (int j = 0; j < n; j++)
+            A[i][j] = d->K[m->dof[i]][m->dof[j]] / (sq[i] * sq[j]);
+    double lambda[3], V[3][3];
+    mole_sym_eigen(n, (const double(*)[3])A, lambda, V);
+    double lmax = 0.0;
+    for (int k = 0; k < n; k++)
+        lmax = fmax(lmax, fabs(lambda[k]));
+    for (int k = 0; k < n; k++) {
+        double eta = 0, deta = 0, load = 0;
+        for (int i = 0; i < n; i++) {
+            int bi = m->dof[i];
+            m->T[i][k] = V[i][k] / sq[i];
+            eta += V[i][k] * sq[i] * y0[bi];
+            deta += V[i][k] * sq[i] * y0[3 + bi];
+            load += V[i][k] * Fe[i] / sq[i];
+        }
+        /* K is positive semi-definite; eigenvalues at rounding level are rigid modes */
+        m->zero[k] = !(lambda[k] > 1e-10 * lmax);
+        if (m->zero[k]) {
+            m->P[k] = eta;
+            m->C[k] = deta;
+            m->S[k] = load;
+        } else {
+            double w = sqrt(lambda[k]);
+            m->omega[k] = w;
+            m->P[k] = load / lambda[k];
+            m->C[k] = eta - m->P[k];
+            m->S[k] = deta / w;
+        }
+    }
+}
+
+static void modal_trig(const Modal* m, double tau, double c[3], double s[3])
+{
+    for (int k = 0; k < m->n; k++) {
+        if (m->zero[k]) {
+            c[k] = s[k] = 0.0;
+        } else {
+            double ph = m->omega[k] * tau;
+            c[k] = cos(ph);
+            s[k] = sin(ph);
+        }
+    }
+}
+
+static void modal_state(const Modal* m, double tau, double y[Y_N])
+{
+    double c[3], s[3], eta[3], deta[3];
+    modal_trig(m, tau, c, s);
+    for (int k = 0; k < m->n; k++) {
+        if (m->zero[k]) {
+            eta[k] = m->P[k] + m->C[k] * tau + 0.5 * m->S[k] * tau * tau;
+            deta[k] = m->C[k] + m->S[k] * tau;
+        } else {
+            double w = m->omega[k];
+            eta[k] = m->P[k] + m->C[k] * c[k] + m->S[k] * s[k];
+            deta[k] = w * (m->S[k] * c[k] - m->C[k] * s[k]);
+        }
+    }
+    memcpy(y, m->y0, sizeof(double) * Y_N);
+    for (int i = 0; i < m->n; i++) {
+        int bi = m->dof[i];
+        double x = 0, v = 0;
+        for (int k = 0; k < m->n; k++) {
+            x += m->T[i][k] * eta[k];
+            v += m->T[i][k] * deta[k];
+        }
+        y[bi] = x;
+        y[3 + bi] = v;
+    }
+}
+
+static void gform_init(const Modal* m, const EventFn* ev, GForm* g)
+{
+    memset(g, 0, sizeof *g);
+    g->p0 = ev->c;
+    g->scale = fabs(ev->c);
+    for (int j = 0; j < Y_N; j++) {
+        bool active = false;
+        for (int i = 0; i < m->n; i++)
+            active = active || m->dof[i] == j % 3;
+        if (!active) {
+            g->p0 += ev->a[j] * m->y0[j];
+            g->scale += fabs(ev->a[j] * m->y0[j]);
+        }
+    }
+    for (int k = 0; k < m->n; k++) {
+        double al = 0, be = 0;
+        for (int i = 0; i < m->n; i++) {
+            al += ev->a[m->dof[i]] * m->T[i][k];
+            be += ev->a[3 + m->dof[i]] * m->T[i][k];
+        }
+        if (m->zero[k]) {
+            g->p0 += al * m->P[k] + be * m->C[k];
+            g->p1 += al * m->C[k] + be * m->S[k];
+            g->p2 += 0.5 * al * m->S[k];
+            g->scale += fabs(al * m->P[k]) + fabs(be * m->C[k]);
+        } else {
+            double w = m->omega[k];
+            g->p0 += al * m->P[k];
+            g->A[k] = al * m->C[k] + be * w * m->S[k];
+            g->B[k] = al * m->S[k] - be * w * m->C[k];
+            double R = hypot(g->A[k], g->B[k]);
+            g->L2 += w * w * R;
+            g->L3 += w * w * w * R;
+            g->scale += fabs(al * m->P[k]) + R;
+        }
+    }
+    g->L2 += 2.0 * fabs(g->p2);
+}
+
+/* g, g', g'' at tau, and the noise floor of g there */
+static void gform_eval(const Modal* m, const GForm* g, double tau, double out[4])
+{
+    double c[3], s[3];
+    modal_trig(m, tau, c, s);
+    double v = g->p0 + (g->p1 + g->p2 * tau) * tau, d1 = g->p1 + 2.0 * g->p2 * tau,
+           d2 = 2.0 * g->p2;
+    for (int k = 0; k < m->n; k++) {
+        if (m->zero[k])
+            continue;
+        double w = m->omega[k], ac = g->A[k] * c[k] + g->B[k] * s[k];
+        v += ac;
+        d1 += w * (g->B[k] * c[k] - g->A[k] * s[k]);
+        d2 -= w * w * ac;
+    }
+    out[0] = v;
+    out[1] = d1;
+    out[2] = d2;
+    out[3] = NOISE_REL * (g->scale + fabs(g->p1 * tau) + fabs(g->p2) * tau * tau);
+}
+
+/* the largest h such that g + g' h - L2 h^2 / 2 > 0 on [0, h) (g > 0) */
+static double safe_step(double g, double d1, double L2)
+{
+    if (L2 > 0) {
+        double disc = sqrt(d1 * d1 + 2.0 * L2 * g);
+        return d1 < 0 ? 2.0 * g / (disc - d1) : (d1 + disc) / L2;
+    }
+    return d1 < 0 ? g / -d1 : INFINITY;
+}
+
+MoleStatus mole_exact_segment(void* ctx, const Dynamics* d, const EventFn* ev, int nev,
+                              double t0, const double y0[Y_N], double t_limit,
+                              MoleTrajectory* traj, SegmentResult* res, MoleError* err)
+{
+    (void)ctx;
+    Modal m;
+    modal_init(d, y0, &m);
+    GForm gf[MAX_EVENT_FNS];
+    double next[MAX_EVENT_FNS]; /* each g is certified positive on [0, next[k]) */
+    double tau_limit = t_limit - t0;
+    int fired = -1;
+    double tau_fired = tau_limit;
+    long evals = 0;
+    for (int k = 0; k < nev && fired < 0; k++) {
+        gform_init(&m, &ev[k], &gf[k]);
+        double v[4];
+        gform_eval(&m, &gf[k], 0.0, v);
+        evals++;
+        next[k] = 0.0;
+        if (v[0] > v[3])
+            continue;
+        /* g starts at zero (the housing's velocity as it starts to slip). It fires at once
+         * only if it really heads below the noise floor; else it is stepped off with the
+         * lower bound g + g' h + g'' h^2 / 2 - L3 h^3 / 6 (or the L2 one when g'' <= 0) */
+        double dn = NOISE_REL * (fabs(gf[k].p1) + sqrt(gf[k].L2 * gf[k].scale));
+        double ddn = NOISE_REL * gf[k].L2;
+        double h = 0.0;
+        if (v[2] > ddn) {
+            double dip = v[1] < 0 ? v[1] * v[1] / (2.0 * v[2]) : 0.0;
+            if (dip <= v[3])
+                h = gf[k].L3 > 0 ? 1.5 * v[2] / gf[k].L3 : INFINITY;
+            for (int it = 0; it < 60 && h > 0 && isfinite(h); it++, h *= 0.5) {
+                double lb = v[0] + v[1] * h + 0.5 * v[2] * h * h - gf[k].L3 * h * h * h / 6.0;
+                if (lb > v[3])
+                    break;
+            }
+        } else if (v[1] > dn) {
+            h = gf[k].L2 > 0 ? v[1] / gf[k].L2 : INFINITY;
+        }
+        if (h > 0) {
+            next[k] = h;
+        } else {
+            fired = k;
+            tau_fired = 0.0;
+        }
+    }
+    while (fired < 0) {
+        int k = -1;
+        for (int j = 0; j < nev; j++)
+            if (k < 0 || next[j] < next[k])
+                k = j;
+        if (k < 0 || !(next[k] <= tau_limit))
+            break;
+        if (++evals > MAX_EVALS)
+            return mole_error(err, MOLE_ERR_DIVERGED,
+                              "the event locator did not converge near t = %.9g s", t0 + next[k]);
+        double v[4];
+        gform_eval(&m, &gf[k], next[k], v);
+        if (v[0] <= v[3]) {
+            fired = k;
+            tau_fired = next[k];
+            break;
+        }
+        double h = safe_step(v[0], v[1], gf[k].L2);
+        if (!(h > 4e-16 * (1.0 + next[k]))) {
+            /* a tangency at the noise floor: as good as a root */
+            fired = k;
+            tau_fired = next[k];
+            break;
+        }
+        next[k] += h;
+    }
+    res->fired = fired;
+    res->t = t0 + tau_fired;
+    res->steps = evals;
+    modal_state(&m, tau_fired, res->y);
+    if (traj) {
+        double ys[Y_N];
+        for (double ts = mole_traj_next_time(traj); ts < res->t && traj->count < traj->capacity;
+             ts = mole_traj_next_time(traj)) {
+            modal_state(&m, ts - t0, ys);
+            mole_traj_push(traj, ts, ys, NULL);
+        }
+    }
+    return MOLE_OK;
+}

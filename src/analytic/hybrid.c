@@ -1,0 +1,233 @@
+/* analytic: the hybrid driver. It walks the paper's phases (seed section 2.4, Figure 3) as a
+ * sequence of linear regimes, asks a segment solver for the first event of each, and applies
+ * the transition. The closed-form and the RK45 engines differ only in the solver. */
+#include "analytic_internal.h"
+
+#include <math.h>
+#include <string.h>
+
+enum { HOUSING_STUCK = 0, HOUSING_SLIDING = 1 };
+
+/* one regime of the paper's model */
+typedef struct Regime {
+    bool spring_on;   /* force spring engaged: eq. (1) or (3), else (2) or (5) */
+    bool hammer_on;   /* before the impact: M1 still in the model */
+    bool post_impact; /* phase 3, eq. (5) */
+    int housing;      /* HOUSING_STUCK or HOUSING_SLIDING */
+    int dir;          /* sliding direction sign(v2): friction is -dir f; 0 = free (f = 0) */
+    int vmax_sign;    /* +1 waiting for a speed maximum, -1 for a minimum (post-impact only) */
+} Regime;
+
+/* which event each slot of the event list stands for */
+typedef enum Slot { SLOT_RELEASE, SLOT_IMPACT, SLOT_SLIP_FWD, SLOT_SLIP_BWD, SLOT_STOP,
+                    SLOT_VMAX } Slot;
+
+void mole_impact_velocities(double M1, double M2, double e, double v1, double v2, double* v1_out,
+                            double* v2_out)
+{
+    /* seed eq. (4) with restitution: M1 v1 + M2 v2 conserved, v2' - v1' = e (v1 - v2) */
+    double p = M1 * v1 + M2 * v2, m = M1 + M2, rel = v1 - v2;
+    *v1_out = (p - e * M2 * rel) / m;
+    *v2_out = (p + e * M1 * rel) / m;
+}
+
+static void build_dynamics(const MoleParams* p, const Regime* r, double f, Dynamics* d)
+{
+    memset(d, 0, sizeof *d);
+    d->mass[0] = p->M0;
+    d->mass[1] = p->M1;
+    d->mass[2] = p->M2;
+    /* brake spring, seed eq. (1) M0 and M2 rows: k0 (x0 - x2) */
+    d->K[0][0] += p->k0;
+    d->K[0][2] -= p->k0;
+    d->K[2][0] -= p->k0;
+    d->K[2][2] += p->k0;
+    if (r->spring_on) {
+        /* force spring, eq. (1) M0 and M1 rows, with the preload: k1 (c - (x1 - x0)) */
+        d->K[0][0] += p->k1;
+        d->K[0][1] -= p->k1;
+        d->K[1][0] -= p->k1;
+        d->K[1][1] += p->k1;
+        d->F[1] += p->k1 * p->preload;
+        d->F[0] -= p->k1 * p->preload;
+    }
+    /* sliding friction on the housing, eq. (3) and (5): -f sgn(v2) */
+    d->F[2] -= (double)r->dir * f;
+    d->active[0] = true;
+    d->active[1] = true; /* after eq. (5) drops it, the hammer flies on without forces */
+    d->active[2] = r->housing == HOUSING_SLIDING;
+}
+
+static int build_events(const MoleParams* p, const Regime* r, double f, EventFn* ev, Slot* slot)
+{
+    int n = 0;
+    memset(ev, 0, sizeof(EventFn) * MAX_EVENT_FNS);
+    if (r->spring_on) {
+        /* free length reached: c - (x1 - x0) = 0 (eq. 1 fails, eq. 2 takes over) */
+        ev[n].a[Y_X0] = 1, ev[n].a[Y_X1] = -1, ev[n].c = p->preload;
+        slot[n++] = SLOT_RELEASE;
+    }
+    if (r->hammer_on) {
+        /* the hammer meets the anvil: G - (x1 - x2) = 0 (phase 2, eq. 4) */
+        ev[n].a[Y_X1] = -1, ev[n].a[Y_X2] = 1, ev[n].c = p->gap;
+        slot[n++] = SLOT_IMPACT;
+    }
+    if (r->housing == HOUSING_STUCK) {
+        /* eq. (1) heaviside terms: the housing slips once |k0 (x0 - x2)| reaches f */
+        ev[n].a[Y_X0] = -p->k0, ev[n].a[Y_X2] = p->k0, ev[n].c = f;
+        slot[n++] = SLOT_SLIP_FWD;
+        ev[n].a[Y_X0] = p->k0, ev[n].a[Y_X2] = -p->k0, ev[n].c = f;
+        slot[n++] = SLOT_SLIP_BWD;
+    } else if (r->dir != 0) {
+        /* sliding in direction dir until the velocity reaches zero: dir v2 = 0 */
+        ev[n].a[Y_V2] = (double)r->dir;
+        slot[n++] = SLOT_STOP;
+        if (r->post_impact) {
+            /* extremum of the housing speed: dir a2 = dir (k0 (x0 - x2) - dir f) / M2
+             * changes sign; vmax_sign picks maxima (+) or minima (-) */
+            double s = (double)(r->dir * r->vmax_sign) / p->M2;
+            ev[n].a[Y_X0] = s * p->k0, ev[n].a[Y_X2] = -s * p->k0;
+            ev[n].c = -s * (double)r->dir * f;
+            slot[n++] = SLOT_VMAX;
+        }
+    }
+    return n;
+}
+
+static int sign_of(double v)
+{
+    return (v > 0) - (v < 0);
+}
+
+/* sets the regime after the impact from the housing's new velocity; the first speed
+ * extremum to wait for is a maximum if the speed is rising (dir a2 > 0), else a minimum */
+static void housing_after_impact(const MoleParams* p, double f, const double y[Y_N], Regime* r)
+{
+    r->housing = HOUSING_SLIDING;
+    r->dir = sign_of(y[Y_V2]);
+    double dir_a2 = (double)r->dir * (p->k0 * (y[Y_X0] - y[Y_X2]) - (double)r->dir * f);
+    r->vmax_sign = dir_a2 > 0 ? 1 : -1;
+}
+
+MoleStatus mole_hybrid_run(const MoleParams* p, SegmentSolver solve, void* ctx,
+                           MoleTrajectory* traj, MoleStroke* out, MoleError* err)
+{
+    if (p->stop != MOLE_STOP_PAPER)
+        return mole_error(err, MOLE_ERR_UNSUPPORTED,
+                          "--stop rest (the full stroke) is not available on the %s engine yet; "
+                          "use --stop paper", mole_engine_name(out->engine));
+    if (p->resistance.count > 0)
+        return mole_error(err, MOLE_ERR_UNSUPPORTED,
+                          "the %s engine needs a constant N; a resistance table N(x) runs on "
+                          "--engine ode", mole_engine_name(out->engine));
+    double f = mole_params_friction(p, 0.0);
+    double y[Y_N] = {0};
+    double t = 0.0;
+    Regime r = {.spring_on = true, .hammer_on = true, .housing = HOUSING_STUCK};
+    if (!(f > 0)) {
+        /* f = 0: nothing holds the housing, it moves freely from the start */
+        r.housing = HOUSING_SLIDING;
+        r.dir = 0;
+    }
+    double max_backward = 0.0, vmax = 0.0;
+    for (int iter = 0; out->end == MOLE_END_NONE; iter++) {
+        if (iter > 10000)
+            return mole_error(err, MOLE_ERR_DIVERGED, "more than 10000 regime changes by t = %g s",
+                              t);
+        Dynamics d;
+        EventFn ev[MAX_EVENT_FNS];
+        Slot slot[MAX_EVENT_FNS];
+        build_dynamics(p, &r, f, &d);
+        int nev = build_events(p, &r, f, ev, slot);
+        SegmentResult seg;
+        MoleStatus st = solve(ctx, &d, ev, nev, t, y, p->t_max, traj, &seg, err);
+        out->steps += seg.steps;
+        if (st != MOLE_OK)
+            return st;
+        t = seg.t;
+        memcpy(y, seg.y, sizeof y);
+        if (seg.fired < 0) {
+            out->end = MOLE_END_TMAX;
+            break;
+        }
+        switch (slot[seg.fired]) {
+        case SLOT_RELEASE:
+            mole_stroke_add_event(out, t, MOLE_EV_RELEASE);
+            r.spring_on = false;
+            y[Y_X1] = y[Y_X0] + p->preload; /* exactly at the free length */
+            break;
+        case SLOT_IMPACT: {
+            mole_stroke_add_event(out, t, MOLE_EV_IMPACT);
+            y[Y_X1] = y[Y_X2] + p->gap;
+            max_backward = fmin(max_backward, y[Y_X2]);
+            double v1, v2;
+            mole_impact_velocities(p->M1, p->M2, p->e, y[Y_V1], y[Y_V2], &v1, &v2);
+            y[Y_V1] = v1;
+            y[Y_V2] = v2;
+            out->impacts++;
+            out->first_impact = t;
+            r.spring_on = false; /* eq. (5): M1 and k1 drop out */
+            r.hammer_on = false;
+            r.post_impact = true;
+            vmax = fabs(v2);
+            housing_after_impact(p, f, y, &r);
+            if (r.dir == 0) {
+                out->end = MOLE_END_STOPPED;
+                mole_stroke_add_event(out, t, MOLE_EV_STOP);
+            }
+            break;
+        }
+        case SLOT_SLIP_FWD:
+        case SLOT_SLIP_BWD: {
+            bool fwd = slot[seg.fired] == SLOT_SLIP_FWD;
+            mole_stroke_add_event(out, t, fwd ? MOLE_EV_SLIP_FORWARD : MOLE_EV_SLIP_BACKWARD);
+            r.housing = HOUSING_SLIDING;
+            r.dir = fwd ? 1 : -1;
+            y[Y_V2] = 0.0;
+            break;
+        }
+        case SLOT_STOP:
+            mole_stroke_add_event(out, t, MOLE_EV_STOP);
+            y[Y_V2] = 0.0;
+            if (r.post_impact) {
+                out->end = MOLE_END_STOPPED;
+            } else {
+                max_backward = fmin(max_backward, y[Y_X2]);
+                out->end = MOLE_END_STOPPED_EARLY;
+            }
+            break;
+        case SLOT_VMAX:
+            if (r.vmax_sign > 0)
+                vmax = fmax(vmax, fabs(y[Y_V2]));
+            r.vmax_sign = -r.vmax_sign;
+            break;
+        }
+    }
+    if (out->end == MOLE_END_TMAX && !r.post_impact)
+        max_backward = fmin(max_backward, y[Y_X2]);
+    out->finished = out->end == MOLE_END_STOPPED;
+    out->displacement = y[Y_X2];
+    out->max_backward = max_backward;
+    out->housing_vmax = r.post_impact ? vmax : 0.0;
+    out->t_end = t;
+    if (out->end == MOLE_END_TMAX)
+        return mole_error(err, MOLE_ERR_LIMIT, "t_max = %g s reached before the stroke ended",
+                          p->t_max);
+    return MOLE_OK;
+}
+
+void mole_dynamics_rhs(const Dynamics* d, const double y[Y_N], double dy[Y_N])
+{
+    for (int i = 0; i < 3; i++) {
+        if (!d->active[i]) {
+            dy[i] = 0.0;
+            dy[3 + i] = 0.0;
+            continue;
+        }
+        double force = d->F[i];
+        for (int j = 0; j < 3; j++)
+            force -= d->K[i][j] * y[j];
+        dy[i] = y[3 + i];
+        dy[3 + i] = force / d->mass[i];
+    }
+}

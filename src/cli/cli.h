@@ -1,0 +1,53 @@
+/* cli: the molesim executable. Each subcommand lives in cmd_<name>.c; this header is the
+ * cli's internal interface (shared option parsing, the engine table, exit handling). */
+#ifndef MOLE_CLI_H
+#define MOLE_CLI_H
+
+#include "io/io.h"
+#include "model/model.h"
+
+/* exit codes of design.md 4 */
+enum { CLI_EXIT_OK = 0, CLI_EXIT_FAILED = 1, CLI_EXIT_USAGE = 2 };
+
+/* prints "molesim: <msg>" on stderr and returns the status's exit code */
+int cli_fail(MoleStatus st, const MoleError* err);
+/* prints "molesim: <fmt>" on stderr and returns exit code 2 */
+int cli_usage_error(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
+
+/* the engines this build has; NULL for one it lacks */
+MoleEngineFn cli_engine_fn(MoleEngine engine);
+
+/* options shared by the subcommands that run strokes */
+typedef struct CliRunArgs {
+    const char* scenes[64]; /* positional scene paths */
+    int scene_count;
+    const char* sets[128];  /* --set KEY=VALUE, applied after each scene */
+    int set_count;
+    MoleEngine engine;
+    bool engine_given;
+    const char* stop;       /* --stop paper|rest, NULL = the scene's */
+    double dt;              /* s, 0 = default */
+    double rtol, atol;      /* rk45, 0 = default */
+    double sample_dt;       /* s, trajectory sampling */
+    const char* out;        /* --out */
+    bool json;
+} CliRunArgs;
+
+/* parses argv[first..] into a; unknown flags and missing values are usage errors (exit 2).
+ * Flags in `allowed` (space separated, e.g. "--engine --set --json") are accepted. */
+int cli_parse_run_args(int argc, char** argv, int first, const char* allowed, CliRunArgs* a);
+
+/* loads scene i of a (or the paper preset when path is NULL), applies --set and --stop,
+ * validates; on failure prints the error and returns its exit code, else 0 */
+int cli_load_params(const CliRunArgs* a, const char* path, MoleParams* p);
+
+/* runs one engine with the options of a; returns the status */
+MoleStatus cli_run_engine(MoleEngine engine, const MoleParams* p, const CliRunArgs* a,
+                          MoleTrajectory* traj, MoleStroke* out, MoleError* err);
+
+/* subcommands */
+int cmd_run(int argc, char** argv);
+int cmd_compare(int argc, char** argv);
+int cmd_bench(int argc, char** argv);
+
+#endif

@@ -1,0 +1,85 @@
+/* cli: `molesim run SCENE`: one stroke on one engine */
+#include <stdio.h>
+#include <string.h>
+
+#include "cli.h"
+
+static const char HELP[] =
+    "usage: molesim run SCENE [--engine analytic|rk45|ode] [--stop paper|rest]\n"
+    "                   [--set KEY=VALUE]... [--dt SECONDS] [--rtol R] [--atol A]\n"
+    "                   [--out DIR] [--sample-dt SECONDS] [--json]\n"
+    "\n"
+    "Simulates one stroke of the scene. --set overrides a parameter in the paper's units:\n"
+    "M0 M1 M2 (kg), k0 k1 (N/mm), preload gap (mm), mu, mu_s, N (newton), g (m/s^2),\n"
+    "e (restitution), t_max (s), stop (paper|rest).\n"
+    "--out DIR writes DIR/trajectory.csv (sampled every --sample-dt, default 1e-4 s) and\n"
+    "DIR/events.csv (every event at its exact time). --json prints one JSON object.\n"
+    "--dt is the ODE engine's step; --rtol/--atol the rk45 tolerances (1e-10, 1e-12).\n";
+
+static void print_summary(const char* scene, const MoleStroke* s)
+{
+    printf("scene     %s\nengine    %s\n", scene, mole_engine_name(s->engine));
+    printf("end       %s (%s)\n", mole_end_name(s->end),
+           s->finished ? "finished the three phases" : "unfinished");
+    printf("S         %.4f mm\n", s->displacement / MOLE_MM);
+    printf("backward  %.4f mm (most negative housing position before the impact)\n",
+           s->max_backward / MOLE_MM);
+    if (s->impacts > 0) {
+        printf("impact    %.6f s (first of %d)\n", s->first_impact, s->impacts);
+        printf("vmax      %.4f m/s (housing, after the first impact)\n", s->housing_vmax);
+    } else {
+        printf("impact    none\n");
+    }
+    printf("t_end     %.6f s\nevents   ", s->t_end);
+    for (int i = 0; i < s->event_count; i++)
+        printf(" %s@%.6f", mole_event_name(s->events[i].kind), s->events[i].t);
+    printf("\n");
+}
+
+int cmd_run(int argc, char** argv)
+{
+    for (int i = 2; i < argc; i++) {
+        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
+            fputs(HELP, stdout);
+            return CLI_EXIT_OK;
+        }
+    }
+    CliRunArgs a;
+    int rc = cli_parse_run_args(argc, argv, 2,
+                                "--engine --stop --set --dt --rtol --atol --out --sample-dt "
+                                "--json", &a);
+    if (rc)
+        return rc;
+    if (a.scene_count != 1)
+        return cli_usage_error("run takes exactly one SCENE (see molesim run --help)");
+    MoleParams p;
+    if ((rc = cli_load_params(&a, a.scenes[0], &p)))
+        return rc;
+    MoleTrajectory* traj = NULL;
+    if (a.out) {
+        traj = mole_traj_create(a.sample_dt, p.t_max);
+        if (!traj)
+            return cli_usage_error("--sample-dt %g with t_max %g s needs too many samples",
+                                   a.sample_dt, p.t_max);
+    }
+    MoleStroke s;
+    MoleError err = {{0}};
+    MoleStatus st = cli_run_engine(a.engine, &p, &a, traj, &s, &err);
+    if (st != MOLE_OK) {
+        mole_traj_destroy(traj);
+        return cli_fail(st, &err);
+    }
+    if (a.out) {
+        st = mole_write_run_csv(a.out, a.scenes[0], &s, traj, &err);
+        mole_traj_destroy(traj);
+        if (st != MOLE_OK)
+            return cli_fail(st, &err);
+    }
+    if (a.json) {
+        mole_json_stroke(stdout, &s, &p, false);
+        fputc('\n', stdout);
+    } else {
+        print_summary(a.scenes[0], &s);
+    }
+    return CLI_EXIT_OK;
+}

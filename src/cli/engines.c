@@ -1,0 +1,141 @@
+/* cli: the engine table and the option parsing shared by the subcommands */
+#include "cli.h"
+
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "analytic/analytic.h"
+
+MoleEngineFn cli_engine_fn(MoleEngine engine)
+{
+    switch (engine) {
+    case MOLE_ENGINE_ANALYTIC: return mole_analytic_run;
+    case MOLE_ENGINE_RK45: return mole_rk45_run;
+    default: return NULL;
+    }
+}
+
+int cli_fail(MoleStatus st, const MoleError* err)
+{
+    fprintf(stderr, "molesim: %s\n", err && err->msg[0] ? err->msg : mole_status_name(st));
+    return mole_status_exit_code(st);
+}
+
+int cli_usage_error(const char* fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    fputs("molesim: ", stderr);
+    vfprintf(stderr, fmt, ap);
+    fputc('\n', stderr);
+    va_end(ap);
+    return CLI_EXIT_USAGE;
+}
+
+static bool allowed_flag(const char* allowed, const char* flag)
+{
+    size_t n = strlen(flag);
+    for (const char* p = strstr(allowed, flag); p; p = strstr(p + 1, flag))
+        if ((p == allowed || p[-1] == ' ') && (p[n] == ' ' || p[n] == '\0'))
+            return true;
+    return false;
+}
+
+static int parse_positive(const char* flag, const char* text, double lo, double hi, double* out)
+{
+    double v;
+    if (!mole_parse_double(text, &v) || !(v >= lo) || !(v <= hi))
+        return cli_usage_error("%s must be a number from %g to %g (got '%s')", flag, lo, hi,
+                               text);
+    *out = v;
+    return 0;
+}
+
+int cli_parse_run_args(int argc, char** argv, int first, const char* allowed, CliRunArgs* a)
+{
+    memset(a, 0, sizeof *a);
+    a->sample_dt = 1e-4;
+    for (int i = first; i < argc; i++) {
+        const char* arg = argv[i];
+        if (arg[0] != '-' || arg[1] == '\0') {
+            if (a->scene_count >= 64)
+                return cli_usage_error("too many scenes (at most 64)");
+            a->scenes[a->scene_count++] = arg;
+            continue;
+        }
+        if (!allowed_flag(allowed, arg))
+            return cli_usage_error("unknown option '%s' (see --help)", arg);
+        bool is_switch = strcmp(arg, "--json") == 0;
+        if (!is_switch && i + 1 >= argc)
+            return cli_usage_error("%s needs a value", arg);
+        const char* val = is_switch ? NULL : argv[++i];
+        int rc = 0;
+        if (strcmp(arg, "--json") == 0) {
+            a->json = true;
+        } else if (strcmp(arg, "--set") == 0) {
+            if (a->set_count >= 128)
+                return cli_usage_error("too many --set (at most 128)");
+            a->sets[a->set_count++] = val;
+        } else if (strcmp(arg, "--engine") == 0) {
+            if (!mole_engine_parse(val, &a->engine))
+                return cli_usage_error("--engine must be analytic, rk45 or ode (got '%s')", val);
+            a->engine_given = true;
+        } else if (strcmp(arg, "--stop") == 0) {
+            if (strcmp(val, "paper") != 0 && strcmp(val, "rest") != 0)
+                return cli_usage_error("--stop must be paper or rest (got '%s')", val);
+            a->stop = val;
+        } else if (strcmp(arg, "--dt") == 0) {
+            /* absurd steps are refused: above 1 ms nothing is resolved, below 1 ns a stroke
+             * takes hours */
+            rc = parse_positive(arg, val, 1e-9, 1e-3, &a->dt);
+        } else if (strcmp(arg, "--rtol") == 0) {
+            rc = parse_positive(arg, val, 1e-14, 0.1, &a->rtol);
+        } else if (strcmp(arg, "--atol") == 0) {
+            rc = parse_positive(arg, val, 1e-16, 0.1, &a->atol);
+        } else if (strcmp(arg, "--sample-dt") == 0) {
+            rc = parse_positive(arg, val, 1e-7, 0.1, &a->sample_dt);
+        } else if (strcmp(arg, "--out") == 0) {
+            a->out = val;
+        } else {
+            return cli_usage_error("option '%s' is not handled here", arg);
+        }
+        if (rc)
+            return rc;
+    }
+    return 0;
+}
+
+int cli_load_params(const CliRunArgs* a, const char* path, MoleParams* p)
+{
+    MoleError err = {{0}};
+    *p = mole_params_paper();
+    MoleStatus st = MOLE_OK;
+    if (path)
+        st = mole_scene_load(path, p, &err);
+    for (int i = 0; st == MOLE_OK && i < a->set_count; i++)
+        st = mole_set_apply(p, a->sets[i], &err);
+    if (st == MOLE_OK && a->stop)
+        st = mole_params_set(p, "stop", a->stop, &err);
+    if (st == MOLE_OK && (st = mole_params_validate(p, &err)) != MOLE_OK) {
+        /* name the source of the bad combination */
+        MoleError e2 = err;
+        mole_error(&err, st, "%s: %s", path ? path : "parameters", e2.msg);
+    }
+    if (st != MOLE_OK)
+        return cli_fail(st, &err);
+    return 0;
+}
+
+MoleStatus cli_run_engine(MoleEngine engine, const MoleParams* p, const CliRunArgs* a,
+                          MoleTrajectory* traj, MoleStroke* out, MoleError* err)
+{
+    MoleEngineFn fn = cli_engine_fn(engine);
+    if (!fn) {
+        mole_stroke_init(out, engine);
+        return mole_error(err, MOLE_ERR_UNSUPPORTED, "engine '%s' is not built in",
+                          mole_engine_name(engine));
+    }
+    MoleRunOptions opt = {.dt = a->dt, .rtol = a->rtol, .atol = a->atol, .traj = traj};
+    return fn(p, &opt, out, err);
+}

@@ -1,0 +1,50 @@
+/* cli: molesim's entry point, dispatching to the subcommands */
+#include <stdio.h>
+#include <string.h>
+
+#include "cli.h"
+
+static const char USAGE[] =
+    "molesim " MOLE_VERSION " - simulator of hammer-driven penetrators (moles)\n"
+    "\n"
+    "usage: molesim COMMAND [options]\n"
+    "\n"
+    "commands:\n"
+    "  run SCENE       simulate one stroke (--engine analytic|rk45|ode)\n"
+    "  compare SCENE.. every engine side by side, with the paper's published numbers\n"
+    "  bench           speed of the engines (median and spread)\n"
+    "\n"
+    "Every command has --help. Exit codes: 0 success, 1 simulation failed,\n"
+    "2 bad input or usage.\n";
+
+typedef struct Command {
+    const char* name;
+    int (*fn)(int, char**);
+} Command;
+
+static const Command COMMANDS[] = {
+    {"run", cmd_run},
+    {"compare", cmd_compare},
+    {"bench", cmd_bench},
+};
+
+int main(int argc, char** argv)
+{
+    if (argc < 2) {
+        fputs(USAGE, stderr);
+        return CLI_EXIT_USAGE;
+    }
+    if (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0 ||
+        strcmp(argv[1], "help") == 0) {
+        fputs(USAGE, stdout);
+        return CLI_EXIT_OK;
+    }
+    if (strcmp(argv[1], "--version") == 0) {
+        puts("molesim " MOLE_VERSION);
+        return CLI_EXIT_OK;
+    }
+    for (size_t i = 0; i < sizeof COMMANDS / sizeof COMMANDS[0]; i++)
+        if (strcmp(argv[1], COMMANDS[i].name) == 0)
+            return COMMANDS[i].fn(argc, argv);
+    return cli_usage_error("unknown command '%s' (see molesim --help)", argv[1]);
+}

@@ -1,0 +1,186 @@
+/* io: JSON and CSV writers of the command-line contract, atomic files */
+#include "io.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+void mole_json_number(FILE* f, double v)
+{
+    if (isfinite(v))
+        fprintf(f, "%.12g", v);
+    else
+        fputs("null", f);
+}
+
+void mole_json_string(FILE* f, const char* s)
+{
+    fputc('"', f);
+    for (; *s; s++) {
+        unsigned char c = (unsigned char)*s;
+        if (c == '"' || c == '\\')
+            fprintf(f, "\\%c", c);
+        else if (c < 0x20)
+            fprintf(f, "\\u%04x", c);
+        else
+            fputc(c, f);
+    }
+    fputc('"', f);
+}
+
+void mole_json_params(FILE* f, const MoleParams* p)
+{
+    /* SI units, keyed as in --set */
+    const struct {
+        const char* key;
+        double v;
+    } kv[] = {{"M0", p->M0},   {"M1", p->M1},     {"M2", p->M2},         {"k0", p->k0},
+              {"k1", p->k1},   {"preload", p->preload}, {"gap", p->gap}, {"mu", p->mu},
+              {"mu_s", p->mu_s}, {"N", p->N},      {"g", p->g},           {"e", p->e},
+              {"t_max", p->t_max}};
+    fputc('{', f);
+    for (size_t i = 0; i < sizeof kv / sizeof kv[0]; i++) {
+        fprintf(f, "%s\"%s\": ", i ? ", " : "", kv[i].key);
+        mole_json_number(f, kv[i].v);
+    }
+    fprintf(f, ", \"stop\": \"%s\"", p->stop == MOLE_STOP_REST ? "rest" : "paper");
+    if (p->resistance.count > 0) {
+        fputs(", \"resistance\": [", f);
+        for (int i = 0; i < p->resistance.count; i++) {
+            fprintf(f, "%s[", i ? ", " : "");
+            mole_json_number(f, p->resistance.depth[i]);
+            fputs(", ", f);
+            mole_json_number(f, p->resistance.force[i]);
+            fputc(']', f);
+        }
+        fputc(']', f);
+    }
+    fputc('}', f);
+}
+
+void mole_json_stroke(FILE* f, const MoleStroke* s, const MoleParams* p, bool open_end)
+{
+    fprintf(f, "{\"engine\": \"%s\", \"finished\": %s, \"end\": \"%s\", ",
+            mole_engine_name(s->engine), s->finished ? "true" : "false", mole_end_name(s->end));
+    fputs("\"displacement_mm\": ", f);
+    mole_json_number(f, s->displacement / MOLE_MM);
+    fputs(", \"max_backward_mm\": ", f);
+    mole_json_number(f, s->max_backward / MOLE_MM);
+    fputs(", \"first_impact_s\": ", f);
+    mole_json_number(f, s->first_impact);
+    fputs(", \"housing_vmax_m_s\": ", f);
+    mole_json_number(f, s->housing_vmax);
+    fputs(", \"t_end_s\": ", f);
+    mole_json_number(f, s->t_end);
+    fprintf(f, ", \"impacts\": %d, \"steps\": %ld, \"events\": [", s->impacts, s->steps);
+    for (int i = 0; i < s->event_count; i++) {
+        fprintf(f, "%s{\"t_s\": ", i ? ", " : "");
+        mole_json_number(f, s->events[i].t);
+        fprintf(f, ", \"event\": \"%s\"}", mole_event_name(s->events[i].kind));
+    }
+    fprintf(f, "], \"events_dropped\": %d, \"params\": ", s->events_dropped);
+    mole_json_params(f, p);
+    if (!open_end)
+        fputc('}', f);
+}
+
+MoleStatus mole_mkdir_p(const char* dir, MoleError* err)
+{
+    char buf[4096];
+    size_t n = strlen(dir);
+    if (n == 0 || n >= sizeof buf)
+        return mole_error(err, MOLE_ERR_IO, "bad directory name '%s'", dir);
+    memcpy(buf, dir, n + 1);
+    for (size_t i = 1; i <= n; i++) {
+        if (buf[i] == '/' || buf[i] == '\0') {
+            char c = buf[i];
+            buf[i] = '\0';
+            if (mkdir(buf, 0777) != 0 && errno != EEXIST)
+                return mole_error(err, MOLE_ERR_IO, "%s: cannot create directory: %s", buf,
+                                  strerror(errno));
+            buf[i] = c;
+        }
+    }
+    struct stat st;
+    if (stat(dir, &st) != 0 || !S_ISDIR(st.st_mode))
+        return mole_error(err, MOLE_ERR_IO, "%s: not a directory", dir);
+    return MOLE_OK;
+}
+
+MoleStatus mole_atomic_open(MoleAtomicFile* af, const char* path, MoleError* err)
+{
+    memset(af, 0, sizeof *af);
+    if (strlen(path) + 16 >= sizeof af->tmp)
+        return mole_error(err, MOLE_ERR_IO, "%s: path too long", path);
+    snprintf(af->path, sizeof af->path, "%s", path);
+    snprintf(af->tmp, sizeof af->tmp, "%s.tmp.%ld", path, (long)getpid());
+    af->f = fopen(af->tmp, "wb");
+    if (!af->f)
+        return mole_error(err, MOLE_ERR_IO, "%s: cannot write: %s", af->tmp, strerror(errno));
+    return MOLE_OK;
+}
+
+MoleStatus mole_atomic_commit(MoleAtomicFile* af, MoleError* err)
+{
+    bool ok = fflush(af->f) == 0 && !ferror(af->f) && fsync(fileno(af->f)) == 0;
+    ok = (fclose(af->f) == 0) && ok;
+    af->f = NULL;
+    if (!ok || rename(af->tmp, af->path) != 0) {
+        int e = errno;
+        remove(af->tmp);
+        return mole_error(err, MOLE_ERR_IO, "%s: cannot write: %s", af->path, strerror(e));
+    }
+    return MOLE_OK;
+}
+
+void mole_atomic_abort(MoleAtomicFile* af)
+{
+    if (af->f)
+        fclose(af->f);
+    af->f = NULL;
+    if (af->tmp[0])
+        remove(af->tmp);
+}
+
+MoleStatus mole_write_run_csv(const char* dir, const char* scene, const MoleStroke* s,
+                              const MoleTrajectory* tr, MoleError* err)
+{
+    MoleStatus st = mole_mkdir_p(dir, err);
+    if (st != MOLE_OK)
+        return st;
+    char path[4096];
+    MoleAtomicFile af;
+    snprintf(path, sizeof path, "%s/trajectory.csv", dir);
+    if ((st = mole_atomic_open(&af, path, err)) != MOLE_OK)
+        return st;
+    fprintf(af.f, "# molesim %s scene=%s engine=%s sample_dt_s=%g\n", MOLE_VERSION, scene,
+            mole_engine_name(s->engine), tr ? tr->sample_dt : 0.0);
+    fputs("t_s,x0_mm,x1_mm,x2_mm,v0_m_s,v1_m_s,v2_m_s", af.f);
+    for (int c = 0; tr && c < tr->extra_count; c++)
+        fprintf(af.f, ",%s", tr->extra_name[c]);
+    fputc('\n', af.f);
+    for (size_t i = 0; tr && i < tr->count; i++) {
+        fprintf(af.f, "%.9g", tr->t[i]);
+        for (int b = 0; b < 3; b++)
+            fprintf(af.f, ",%.9g", tr->x[b][i] / MOLE_MM);
+        for (int b = 0; b < 3; b++)
+            fprintf(af.f, ",%.9g", tr->v[b][i]);
+        for (int c = 0; c < tr->extra_count; c++)
+            fprintf(af.f, ",%.9g", tr->extra[c][i] * tr->extra_scale[c]);
+        fputc('\n', af.f);
+    }
+    if ((st = mole_atomic_commit(&af, err)) != MOLE_OK)
+        return st;
+    snprintf(path, sizeof path, "%s/events.csv", dir);
+    if ((st = mole_atomic_open(&af, path, err)) != MOLE_OK)
+        return st;
+    fprintf(af.f, "# molesim %s scene=%s engine=%s\n", MOLE_VERSION, scene,
+            mole_engine_name(s->engine));
+    fputs("t_s,event\n", af.f);
+    for (int i = 0; i < s->event_count; i++)
+        fprintf(af.f, "%.17g,%s\n", s->events[i].t, mole_event_name(s->events[i].kind));
+    return mole_atomic_commit(&af, err);
+}

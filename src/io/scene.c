@@ -1,0 +1,191 @@
+/* io: scene files. libyaml's document loader gives every node its line, so each error can
+ * name file, line and key; keys are checked against the parameter table of model/. */
+#include "io.h"
+
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+#include <yaml.h>
+
+static MoleStatus node_error(MoleError* err, const char* path, const yaml_node_t* node,
+                             const char* msg)
+{
+    return mole_error(err, MOLE_ERR_PARSE, "%s:%lu: %s", path,
+                      (unsigned long)node->start_mark.line + 1, msg);
+}
+
+static bool plain_scalar(const yaml_node_t* n)
+{
+    return n->type == YAML_SCALAR_NODE && n->data.scalar.style == YAML_PLAIN_SCALAR_STYLE;
+}
+
+static MoleStatus load_resistance(const char* path, yaml_document_t* doc, yaml_node_t* seq,
+                                  MoleParams* p, MoleError* err)
+{
+    char msg[400];
+    if (seq->type != YAML_SEQUENCE_NODE)
+        return node_error(err, path, seq,
+                          "key 'resistance' must be a list of [depth_mm, N] pairs");
+    MoleResistance r = {0};
+    for (yaml_node_item_t* it = seq->data.sequence.items.start;
+         it < seq->data.sequence.items.top; it++) {
+        yaml_node_t* pair = yaml_document_get_node(doc, *it);
+        if (pair->type != YAML_SEQUENCE_NODE ||
+            pair->data.sequence.items.top - pair->data.sequence.items.start != 2)
+            return node_error(err, path, pair,
+                              "key 'resistance': each point must be [depth_mm, N]");
+        if (r.count >= MOLE_RESIST_MAX) {
+            snprintf(msg, sizeof msg, "key 'resistance': at most %d points", MOLE_RESIST_MAX);
+            return node_error(err, path, pair, msg);
+        }
+        double v[2];
+        for (int i = 0; i < 2; i++) {
+            yaml_node_t* num = yaml_document_get_node(doc, pair->data.sequence.items.start[i]);
+            if (!plain_scalar(num) || !mole_parse_double((const char*)num->data.scalar.value,
+                                                         &v[i]))
+                return node_error(err, path, num,
+                                  "key 'resistance': depth and force must be finite numbers");
+        }
+        if (v[1] < 0)
+            return node_error(err, path, pair, "key 'resistance': force must be >= 0 N");
+        if (r.count > 0 && !(v[0] * MOLE_MM > r.depth[r.count - 1]))
+            return node_error(err, path, pair, "key 'resistance': depths must increase");
+        r.depth[r.count] = v[0] * MOLE_MM;
+        r.force[r.count] = v[1];
+        r.count++;
+    }
+    p->resistance = r;
+    return MOLE_OK;
+}
+
+MoleStatus mole_scene_parse(const char* path, const char* text, size_t len, MoleParams* p,
+                            MoleError* err)
+{
+    yaml_parser_t parser;
+    yaml_document_t doc;
+    if (!yaml_parser_initialize(&parser))
+        return mole_error(err, MOLE_ERR_IO, "%s: out of memory", path);
+    yaml_parser_set_input_string(&parser, (const unsigned char*)text, len);
+    if (!yaml_parser_load(&parser, &doc)) {
+        MoleStatus st = mole_error(err, MOLE_ERR_PARSE, "%s:%lu: malformed YAML: %s", path,
+                                   (unsigned long)parser.problem_mark.line + 1,
+                                   parser.problem ? parser.problem : "syntax error");
+        yaml_parser_delete(&parser);
+        return st;
+    }
+    MoleStatus st = MOLE_OK;
+    yaml_node_t* root = yaml_document_get_root_node(&doc);
+    const char* seen[64];
+    int nseen = 0;
+    if (!root) {
+        st = mole_error(err, MOLE_ERR_PARSE, "%s:1: the scene is empty (expected a mapping "
+                        "of parameters such as 'M0: 0.1')", path);
+    } else if (root->type != YAML_MAPPING_NODE) {
+        st = node_error(err, path, root,
+                        "the scene must be a mapping of parameters such as 'M0: 0.1'");
+    } else {
+        for (yaml_node_pair_t* pr = root->data.mapping.pairs.start;
+             st == MOLE_OK && pr < root->data.mapping.pairs.top; pr++) {
+            yaml_node_t* kn = yaml_document_get_node(&doc, pr->key);
+            yaml_node_t* vn = yaml_document_get_node(&doc, pr->value);
+            if (kn->type != YAML_SCALAR_NODE) {
+                st = node_error(err, path, kn, "keys must be plain names");
+                break;
+            }
+            const char* key = (const char*)kn->data.scalar.value;
+            char msg[480];
+            for (int i = 0; i < nseen; i++) {
+                if (strcmp(seen[i], key) == 0) {
+                    snprintf(msg, sizeof msg, "duplicate key '%s'", key);
+                    st = node_error(err, path, kn, msg);
+                }
+            }
+            if (st != MOLE_OK)
+                break;
+            if (nseen < 64)
+                seen[nseen++] = key;
+            if (strcmp(key, "name") == 0) {
+                if (vn->type != YAML_SCALAR_NODE)
+                    st = node_error(err, path, vn, "key 'name' must be text");
+                continue;
+            }
+            if (strcmp(key, "resistance") == 0) {
+                st = load_resistance(path, &doc, vn, p, err);
+                continue;
+            }
+            bool is_stop = strcmp(key, "stop") == 0;
+            if (vn->type != YAML_SCALAR_NODE || (!is_stop && !plain_scalar(vn))) {
+                snprintf(msg, sizeof msg, "key '%s' must be %s", key,
+                         is_stop ? "paper or rest" : "a number");
+                /* an unknown key is the more useful message */
+                double dummy;
+                if (!is_stop && !mole_params_get(p, key, &dummy))
+                    snprintf(msg, sizeof msg, "unknown key '%s'", key);
+                st = node_error(err, path, vn, msg);
+                break;
+            }
+            MoleError e2;
+            if (mole_params_set(p, key, (const char*)vn->data.scalar.value, &e2) != MOLE_OK) {
+                double dummy;
+                bool known = is_stop || mole_params_get(p, key, &dummy);
+                st = node_error(err, path, known ? vn : kn, e2.msg);
+            }
+        }
+    }
+    yaml_document_delete(&doc);
+    yaml_parser_delete(&parser);
+    return st;
+}
+
+MoleStatus mole_scene_load(const char* path, MoleParams* p, MoleError* err)
+{
+    FILE* f = fopen(path, "rb");
+    if (!f)
+        return mole_error(err, MOLE_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
+    size_t cap = 1 << 16, len = 0;
+    char* buf = malloc(cap);
+    size_t got;
+    while (buf && (got = fread(buf + len, 1, cap - len, f)) > 0) {
+        len += got;
+        if (len == cap) {
+            if (cap >= (1u << 24)) {
+                free(buf);
+                fclose(f);
+                return mole_error(err, MOLE_ERR_PARSE, "%s: larger than 16 MiB: not a scene",
+                                  path);
+            }
+            char* nb = realloc(buf, cap *= 2);
+            if (!nb)
+                free(buf);
+            buf = nb;
+        }
+    }
+    bool read_error = ferror(f);
+    fclose(f);
+    if (!buf)
+        return mole_error(err, MOLE_ERR_IO, "%s: out of memory", path);
+    if (read_error) {
+        free(buf);
+        return mole_error(err, MOLE_ERR_IO, "%s: read error (is it a directory?)", path);
+    }
+    MoleStatus st = mole_scene_parse(path, buf, len, p, err);
+    free(buf);
+    return st;
+}
+
+MoleStatus mole_set_apply(MoleParams* p, const char* assignment, MoleError* err)
+{
+    const char* eq = strchr(assignment, '=');
+    if (!eq || eq == assignment)
+        return mole_error(err, MOLE_ERR_INVALID, "--set %s: expected KEY=VALUE", assignment);
+    char key[64];
+    size_t klen = (size_t)(eq - assignment);
+    if (klen >= sizeof key)
+        return mole_error(err, MOLE_ERR_INVALID, "--set %s: key too long", assignment);
+    memcpy(key, assignment, klen);
+    key[klen] = '\0';
+    MoleError e2;
+    if (mole_params_set(p, key, eq + 1, &e2) != MOLE_OK)
+        return mole_error(err, MOLE_ERR_INVALID, "--set %s: %s", assignment, e2.msg);
+    return MOLE_OK;
+}

@@ -1,0 +1,189 @@
+/* model: parameters, presets, validation, `--set` keys and the resistance law */
+#include "model.h"
+
+#include <math.h>
+#include <stddef.h>
+#include <string.h>
+
+MoleParams mole_params_paper(void)
+{
+    MoleParams p = {0};
+    /* seed Table 3, maximum column */
+    p.M0 = 0.1;
+    p.M1 = 1.1;
+    p.M2 = 0.3;
+    p.k0 = 1.5 * MOLE_N_PER_MM;
+    p.k1 = 8.5 * MOLE_N_PER_MM;
+    /* seed section 3.2: "the shortened value of force spring was controlled to a constant
+     * value (20 mm)"; the hammer's travel is unstated, we take G = c (design.md 1) */
+    p.preload = 20 * MOLE_MM;
+    p.gap = 20 * MOLE_MM;
+    p.mu = 0.15; /* seed Table 2 */
+    p.mu_s = 0.15;
+    p.N = 0.0;   /* the sweep's resistance is unstated; 0 reproduces Table 3 (README) */
+    p.g = 9.8;
+    p.e = 1.0;   /* seed eq. (4): elastic */
+    p.t_max = 2.0;
+    p.stop = MOLE_STOP_PAPER;
+    return p;
+}
+
+/* one settable parameter: key, unit, where it lives, the factor from edge unit to SI, and
+ * the sanity range in edge units (a value outside is a typo, not a design) */
+typedef struct ParamKey {
+    const char* key;
+    const char* unit;
+    size_t offset;
+    double to_si;
+    double lo, hi;
+    bool lo_open; /* lo itself is not allowed */
+} ParamKey;
+
+#define KEY(name, unit, field, scale, lo, hi, open)                                                \
+    {name, unit, offsetof(MoleParams, field), scale, lo, hi, open}
+static const ParamKey KEYS[] = {
+    KEY("M0", "kg", M0, 1.0, 0.0, 1000.0, true),
+    KEY("M1", "kg", M1, 1.0, 0.0, 1000.0, true),
+    KEY("M2", "kg", M2, 1.0, 0.0, 1000.0, true),
+    KEY("k0", "N/mm", k0, MOLE_N_PER_MM, 0.0, 1e5, true),
+    KEY("k1", "N/mm", k1, MOLE_N_PER_MM, 0.0, 1e5, true),
+    KEY("preload", "mm", preload, MOLE_MM, 0.0, 1e4, true),
+    KEY("gap", "mm", gap, MOLE_MM, 0.0, 1e4, true),
+    KEY("mu", "", mu, 1.0, 0.0, 10.0, false),
+    KEY("mu_s", "", mu_s, 1.0, 0.0, 10.0, false),
+    KEY("N", "N", N, 1.0, 0.0, 1e7, false),
+    KEY("g", "m/s^2", g, 1.0, 0.0, 1000.0, false),
+    KEY("e", "", e, 1.0, 0.0, 1.0, false),
+    KEY("t_max", "s", t_max, 1.0, 0.0, 1e4, true),
+};
+#undef KEY
+#define KEY_COUNT (sizeof KEYS / sizeof KEYS[0])
+
+const char* const MOLE_PARAM_KEYS[] = {"M0",  "M1", "M2", "k0", "k1", "preload", "gap", "mu",
+                                       "mu_s", "N",  "g",  "e",  "t_max", "stop", NULL};
+
+static const ParamKey* find_key(const char* key)
+{
+    for (size_t i = 0; i < KEY_COUNT; i++)
+        if (strcmp(KEYS[i].key, key) == 0)
+            return &KEYS[i];
+    return NULL;
+}
+
+const char* mole_params_unit(const char* key)
+{
+    const ParamKey* k = find_key(key);
+    return k ? k->unit : "";
+}
+
+static double* field(MoleParams* p, const ParamKey* k)
+{
+    return (double*)((char*)p + k->offset);
+}
+
+static MoleStatus check_range(const ParamKey* k, double v, MoleError* err)
+{
+    bool low = k->lo_open ? !(v > k->lo) : !(v >= k->lo);
+    if (!isfinite(v) || low || !(v <= k->hi)) {
+        return mole_error(err, MOLE_ERR_INVALID, "%s must be %s %g and at most %g%s%s (got %g)",
+                          k->key, k->lo_open ? "above" : "at least", k->lo, k->hi,
+                          k->unit[0] ? " " : "", k->unit, v);
+    }
+    return MOLE_OK;
+}
+
+MoleStatus mole_params_set(MoleParams* p, const char* key, const char* text, MoleError* err)
+{
+    if (strcmp(key, "stop") == 0) {
+        if (strcmp(text, "paper") == 0)
+            p->stop = MOLE_STOP_PAPER;
+        else if (strcmp(text, "rest") == 0)
+            p->stop = MOLE_STOP_REST;
+        else
+            return mole_error(err, MOLE_ERR_INVALID, "stop must be 'paper' or 'rest' (got '%s')",
+                              text);
+        return MOLE_OK;
+    }
+    const ParamKey* k = find_key(key);
+    if (!k)
+        return mole_error(err, MOLE_ERR_INVALID, "unknown key '%s' (keys: M0 M1 M2 k0 k1 "
+                          "preload gap mu mu_s N g e t_max stop)", key);
+    double v;
+    if (!mole_parse_double(text, &v))
+        return mole_error(err, MOLE_ERR_INVALID, "%s must be a finite number (got '%s')", key,
+                          text);
+    MoleStatus st = check_range(k, v, err);
+    if (st != MOLE_OK)
+        return st;
+    *field(p, k) = v * k->to_si;
+    /* static friction follows kinetic unless set on its own (design: equal by default) */
+    if (strcmp(key, "mu") == 0 && p->mu_s < p->mu)
+        p->mu_s = p->mu;
+    return MOLE_OK;
+}
+
+bool mole_params_get(const MoleParams* p, const char* key, double* value)
+{
+    if (strcmp(key, "stop") == 0) {
+        *value = (double)p->stop;
+        return true;
+    }
+    const ParamKey* k = find_key(key);
+    if (!k)
+        return false;
+    *value = *field((MoleParams*)p, k) / k->to_si;
+    return true;
+}
+
+MoleStatus mole_params_validate(const MoleParams* p, MoleError* err)
+{
+    for (size_t i = 0; i < KEY_COUNT; i++) {
+        double v = *field((MoleParams*)p, &KEYS[i]) / KEYS[i].to_si;
+        MoleStatus st = check_range(&KEYS[i], v, err);
+        if (st != MOLE_OK)
+            return st;
+    }
+    if (p->mu_s < p->mu)
+        return mole_error(err, MOLE_ERR_INVALID,
+                          "mu_s (%g) must not be below mu (%g): static friction is at least "
+                          "kinetic", p->mu_s, p->mu);
+    if (p->stop != MOLE_STOP_PAPER && p->stop != MOLE_STOP_REST)
+        return mole_error(err, MOLE_ERR_INVALID, "stop must be paper or rest");
+    const MoleResistance* r = &p->resistance;
+    if (r->count < 0 || r->count > MOLE_RESIST_MAX)
+        return mole_error(err, MOLE_ERR_INVALID, "resistance has %d points (at most %d)",
+                          r->count, MOLE_RESIST_MAX);
+    for (int i = 0; i < r->count; i++) {
+        if (!isfinite(r->depth[i]) || !isfinite(r->force[i]) || r->force[i] < 0)
+            return mole_error(err, MOLE_ERR_INVALID,
+                              "resistance point %d must have a finite depth and a finite force "
+                              ">= 0 N", i + 1);
+        if (i > 0 && !(r->depth[i] > r->depth[i - 1]))
+            return mole_error(err, MOLE_ERR_INVALID,
+                              "resistance depths must increase (point %d: %g mm after %g mm)",
+                              i + 1, r->depth[i] / MOLE_MM, r->depth[i - 1] / MOLE_MM);
+    }
+    return MOLE_OK;
+}
+
+double mole_resistance_at(const MoleParams* p, double x2)
+{
+    const MoleResistance* r = &p->resistance;
+    if (r->count == 0)
+        return p->N;
+    if (x2 <= r->depth[0])
+        return r->force[0];
+    for (int i = 1; i < r->count; i++) {
+        if (x2 < r->depth[i]) {
+            double w = (x2 - r->depth[i - 1]) / (r->depth[i] - r->depth[i - 1]);
+            return r->force[i - 1] + w * (r->force[i] - r->force[i - 1]);
+        }
+    }
+    return r->force[r->count - 1];
+}
+
+double mole_params_friction(const MoleParams* p, double x2)
+{
+    /* seed eq. (1): f = mu_k g (M0 + M1 + M2) + mu_k N */
+    return p->mu * p->g * (p->M0 + p->M1 + p->M2) + p->mu * mole_resistance_at(p, x2);
+}
