@@ -32,7 +32,7 @@ add_library(mole_core STATIC src/core/core.c)
 target_include_directories(mole_core PUBLIC src)
 target_link_libraries(mole_core PUBLIC mole_warnings m)
 
-add_library(mole_model STATIC src/model/params.c src/model/stroke.c)
+add_library(mole_model STATIC src/model/params.c src/model/stroke.c src/model/geometry.c)
 target_link_libraries(mole_model PUBLIC mole_core)
 
 add_library(mole_analytic STATIC src/analytic/hybrid.c src/analytic/exact.c
@@ -42,10 +42,17 @@ target_link_libraries(mole_analytic PUBLIC mole_model)
 add_library(mole_io STATIC src/io/scene.c src/io/output.c)
 target_link_libraries(mole_io PUBLIC mole_model PRIVATE PkgConfig::YAML)
 
-add_executable(molesim src/cli/main.c src/cli/cmd_run.c src/cli/cmd_compare.c
-  src/cli/cmd_bench.c src/cli/engines.c)
+add_executable(molesim src/cli/main.c src/cli/engines.c src/cli/cmd_run.c
+  src/cli/cmd_compare.c src/cli/cmd_bench.c src/cli/paper.c)
 target_link_libraries(molesim PRIVATE mole_analytic mole_io)
+target_compile_definitions(molesim PRIVATE MOLE_ASSETS_DIR="${CMAKE_SOURCE_DIR}/assets"
+  MOLE_SCENES_DIR="${CMAKE_SOURCE_DIR}/scenes")
 set_target_properties(molesim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# the larger parts each bring their library and their cli sources (cmd_*.c) to molesim
+add_subdirectory(src/sim)    # ODE engine (libode, libccd)
+add_subdirectory(src/sweep)  # parameter sweeps, MPI, merge, reproduce
+add_subdirectory(render)     # OSMesa frames and videos, PLplot plots
 
 enable_testing()
 add_subdirectory(tests)

@@ -3,6 +3,8 @@
 #ifndef MOLE_CLI_H
 #define MOLE_CLI_H
 
+#include <stdio.h>
+
 #include "io/io.h"
 #include "model/model.h"
 
@@ -45,9 +47,29 @@ int cli_load_params(const CliRunArgs* a, const char* path, MoleParams* p);
 MoleStatus cli_run_engine(MoleEngine engine, const MoleParams* p, const CliRunArgs* a,
                           MoleTrajectory* traj, MoleStroke* out, MoleError* err);
 
-/* subcommands */
+/* the table of published numbers (assets/paper_values.csv) against analytic and rk45 on
+ * the named scenes (scenes/), as aligned text or as Markdown; returns an exit code */
+int cli_paper_table(FILE* out, bool markdown);
+
+/* subcommands: cmd_run.c, cmd_compare.c, cmd_bench.c */
 int cmd_run(int argc, char** argv);
 int cmd_compare(int argc, char** argv);
 int cmd_bench(int argc, char** argv);
+
+/* ODE engine hooks (cmd_ode.c): the convergence table of `compare` (dt, dt/2, ...: |dS| and
+ * the first-impact time against the exact stroke, observed order) and the bench section */
+void cli_compare_convergence(FILE* out, const MoleParams* p, const MoleStroke* exact, bool json);
+void cli_bench_ode(FILE* out);
+
+/* sweeps (cmd_sweep.c) */
+int cmd_sweep(int argc, char** argv);
+int cmd_merge(int argc, char** argv);
+int cmd_reproduce(int argc, char** argv);
+void cli_bench_sweep(FILE* out);
+
+/* rendering and plots (cmd_render.c) */
+int cmd_render(int argc, char** argv);
+int cmd_plot(int argc, char** argv);
+void cli_bench_render(FILE* out);
 
 #endif

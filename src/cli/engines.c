@@ -6,12 +6,18 @@
 #include <string.h>
 
 #include "analytic/analytic.h"
+#ifdef MOLE_HAVE_ODE
+#include "sim/sim.h"
+#endif
 
 MoleEngineFn cli_engine_fn(MoleEngine engine)
 {
     switch (engine) {
     case MOLE_ENGINE_ANALYTIC: return mole_analytic_run;
     case MOLE_ENGINE_RK45: return mole_rk45_run;
+#ifdef MOLE_HAVE_ODE
+    case MOLE_ENGINE_ODE: return mole_ode_run;
+#endif
     default: return NULL;
     }
 }

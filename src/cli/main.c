@@ -12,6 +12,11 @@ static const char USAGE[] =
     "commands:\n"
     "  run SCENE       simulate one stroke (--engine analytic|rk45|ode)\n"
     "  compare SCENE.. every engine side by side, with the paper's published numbers\n"
+    "  sweep           a parameter grid (the paper's 21600 groups), on every core / MPI\n"
+    "  merge           join shard files of a sweep into the file one run would write\n"
+    "  reproduce       every comparison with the paper, into DIR/report.md\n"
+    "  render SCENE    offscreen frames and videos of a stroke (OSMesa)\n"
+    "  plot            the paper's figures and the engines' convergence as PNG plots\n"
     "  bench           speed of the engines (median and spread)\n"
     "\n"
     "Every command has --help. Exit codes: 0 success, 1 simulation failed,\n"
@@ -26,6 +31,11 @@ static const Command COMMANDS[] = {
     {"run", cmd_run},
     {"compare", cmd_compare},
     {"bench", cmd_bench},
+    {"sweep", cmd_sweep},
+    {"merge", cmd_merge},
+    {"reproduce", cmd_reproduce},
+    {"render", cmd_render},
+    {"plot", cmd_plot},
 };
 
 int main(int argc, char** argv)

@@ -70,6 +70,33 @@ const char* mole_params_unit(const char* key);
 double mole_params_friction(const MoleParams* p, double x2);
 double mole_resistance_at(const MoleParams* p, double x2); /* N at housing depth x2 (m) */
 
+/* ---- geometry of the HIT-1 testbed (seed Table 1) -------------------------------------- */
+
+/* body sizes and the layout along the axis; used by the ODE engine (geoms) and the renderer.
+ * The paper gives the outer sizes only; the wall, anvil, plug and spring lengths are ours. */
+typedef struct MoleGeometry {
+    double housing_length;       /* m, 400 mm steel tube (Table 1) */
+    double housing_radius;       /* m, outer, 40 mm diameter */
+    double housing_inner_radius; /* m, 17 mm: a 3 mm wall (our choice) */
+    double anvil_thickness;      /* m, disc at the front inside the tube (our choice) */
+    double plug_thickness;       /* m, rear plug holding the brake spring (our choice) */
+    double suppressor_length;    /* m, 70 mm (Table 1) */
+    double suppressor_radius;    /* m, 33 mm diameter */
+    double hammer_length;        /* m, 80 mm (Table 1) */
+    double hammer_radius;        /* m, 33 mm diameter */
+    double force_spring_length;  /* m, compressed length at release (our choice) */
+} MoleGeometry;
+
+MoleGeometry mole_geometry_hit1(void);
+
+/* centres of M0, M1, M2 along the axis at release, m, with the housing's centre at 0:
+ * the anvil's rear face is at housing_length/2 - anvil_thickness, the hammer's front face
+ * `gap` behind it, the force spring (compressed) behind the hammer, then the suppressor, then
+ * the brake spring (relaxed) down to the rear plug. Returns false (err set) when the layout
+ * does not fit in the tube (gap or springs too long for 400 mm). */
+bool mole_geometry_layout(const MoleGeometry* g, const MoleParams* p, double centre[3],
+                          MoleError* err);
+
 /* ---- engines and the outcome of one stroke ---------------------------------------------- */
 
 typedef enum MoleEngine {

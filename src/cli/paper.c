@@ -1,0 +1,2 @@
+#include "cli.h"
+int cli_paper_table(FILE* out, bool markdown) { (void)out; (void)markdown; return 0; }
