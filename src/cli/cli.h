@@ -50,6 +50,8 @@ MoleStatus cli_run_engine(MoleEngine engine, const MoleParams* p, const CliRunAr
 /* the table of published numbers (assets/paper_values.csv) against analytic and rk45 on
  * the named scenes (scenes/), as aligned text or as Markdown; returns an exit code */
 int cli_paper_table(FILE* out, bool markdown);
+/* the folder of the named scenes: $MOLE_SCENES_DIR, else the source tree's scenes/ */
+const char* cli_scenes_dir(void);
 
 /* subcommands: cmd_run.c, cmd_compare.c, cmd_bench.c */
 int cmd_run(int argc, char** argv);

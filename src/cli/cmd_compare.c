@@ -1,2 +1,154 @@
+/* cli: `molesim compare`: every engine on the same scene, with deltas against the exact
+ * stroke; without a scene (or with --paper) the table of the paper's published numbers */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
 #include "cli.h"
-int cmd_compare(int argc, char** argv) { (void)argc; (void)argv; return 0; }
+
+static const char HELP[] =
+    "usage: molesim compare [SCENE...] [--set KEY=VALUE]... [--dt SECONDS] [--json]\n"
+    "       molesim compare --paper [--markdown]\n"
+    "\n"
+    "Runs every engine this build has (analytic, rk45, rk45 at MATLAB ode45's default\n"
+    "tolerances rtol 1e-3 atol 1e-6, and ode when built) on each scene and prints their\n"
+    "results side by side with the differences against analytic, the exact solution; with\n"
+    "the ODE engine also its convergence as the step shrinks. Without a scene, or with\n"
+    "--paper, prints every published number of the paper's Tables 3-5 beside molesim's.\n";
+
+typedef struct EngineRun {
+    const char* label;
+    MoleEngine engine;
+    double rtol, atol;
+    MoleStroke s;
+    MoleStatus st;
+    MoleError err;
+} EngineRun;
+
+static void print_delta(FILE* out, double v, double ref, const char* fmt)
+{
+    if (isfinite(v) && isfinite(ref))
+        fprintf(out, fmt, v - ref);
+    else
+        fprintf(out, "%12s", "-");
+}
+
+static int compare_scene(const CliRunArgs* a, const char* scene, bool first, bool many)
+{
+    MoleParams p;
+    int rc = cli_load_params(a, scene, &p);
+    if (rc)
+        return rc;
+    EngineRun runs[4] = {
+        {.label = "analytic", .engine = MOLE_ENGINE_ANALYTIC},
+        {.label = "rk45", .engine = MOLE_ENGINE_RK45, .rtol = a->rtol, .atol = a->atol},
+        {.label = "rk45@ode45", .engine = MOLE_ENGINE_RK45, .rtol = 1e-3, .atol = 1e-6},
+        {.label = "ode", .engine = MOLE_ENGINE_ODE},
+    };
+    int nrun = cli_engine_fn(MOLE_ENGINE_ODE) ? 4 : 3;
+    for (int i = 0; i < nrun; i++) {
+        CliRunArgs ai = *a;
+        ai.rtol = runs[i].rtol;
+        ai.atol = runs[i].atol;
+        runs[i].st = cli_run_engine(runs[i].engine, &p, &ai, NULL, &runs[i].s, &runs[i].err);
+    }
+    if (runs[0].st != MOLE_OK)
+        return cli_fail(runs[0].st, &runs[0].err);
+    const MoleStroke* ref = &runs[0].s;
+    if (a->json) {
+        printf("%s{\"scene\": ", many ? (first ? "" : ", ") : "");
+        mole_json_string(stdout, scene);
+        printf(", \"engines\": {");
+        for (int i = 0; i < nrun; i++) {
+            printf("%s\"%s\": ", i ? ", " : "", runs[i].label);
+            if (runs[i].st == MOLE_OK) {
+                mole_json_stroke(stdout, &runs[i].s, &p, false);
+            } else {
+                printf("{\"error\": ");
+                mole_json_string(stdout, runs[i].err.msg);
+                printf("}");
+            }
+        }
+        printf("}, \"deltas\": {");
+        for (int i = 1, n = 0; i < nrun; i++) {
+            if (runs[i].st != MOLE_OK)
+                continue;
+            const MoleStroke* s = &runs[i].s;
+            printf("%s\"%s\": {\"same_outcome\": %s, \"displacement_mm\": ", n++ ? ", " : "",
+                   runs[i].label, s->end == ref->end ? "true" : "false");
+            mole_json_number(stdout, (s->displacement - ref->displacement) / MOLE_MM);
+            printf(", \"first_impact_s\": ");
+            mole_json_number(stdout, s->first_impact - ref->first_impact);
+            printf(", \"housing_vmax_m_s\": ");
+            mole_json_number(stdout, s->housing_vmax - ref->housing_vmax);
+            printf("}");
+        }
+        printf("}");
+        if (nrun == 4) {
+            printf(", ");
+            cli_compare_convergence(stdout, &p, ref, true);
+        }
+        printf("}");
+        return 0;
+    }
+    printf("%s%s\n", first ? "" : "\n", scene);
+    printf("  %-11s %-22s %12s %12s %12s %12s %12s %12s\n", "engine", "end", "S mm",
+           "backward mm", "impact s", "vmax m/s", "dS mm", "d impact s");
+    for (int i = 0; i < nrun; i++) {
+        const MoleStroke* s = &runs[i].s;
+        if (runs[i].st != MOLE_OK) {
+            printf("  %-11s failed: %s\n", runs[i].label, runs[i].err.msg);
+            continue;
+        }
+        printf("  %-11s %-22s %12.6f %12.6f %12.8f %12.6f", runs[i].label, mole_end_name(s->end),
+               s->displacement / MOLE_MM, s->max_backward / MOLE_MM, s->first_impact,
+               s->housing_vmax);
+        if (i == 0) {
+            printf(" %12s %12s\n", "(exact)", "(exact)");
+            continue;
+        }
+        print_delta(stdout, s->displacement / MOLE_MM, ref->displacement / MOLE_MM, " %+12.3e");
+        print_delta(stdout, s->first_impact, ref->first_impact, " %+12.3e");
+        printf("%s\n", s->end == ref->end ? "" : "  OUTCOME DIFFERS");
+    }
+    if (nrun == 4)
+        cli_compare_convergence(stdout, &p, ref, false);
+    return 0;
+}
+
+int cmd_compare(int argc, char** argv)
+{
+    bool paper = false, markdown = false;
+    int kept = 2;
+    for (int i = 2; i < argc; i++) {
+        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
+            fputs(HELP, stdout);
+            return CLI_EXIT_OK;
+        }
+        /* compare's own switches; the rest goes to the shared parser */
+        if (strcmp(argv[i], "--paper") == 0)
+            paper = true;
+        else if (strcmp(argv[i], "--markdown") == 0)
+            markdown = true;
+        else
+            argv[kept++] = argv[i];
+    }
+    CliRunArgs a;
+    int rc = cli_parse_run_args(kept, argv, 2, "--set --stop --dt --rtol --atol --json", &a);
+    if (rc)
+        return rc;
+    if (paper || a.scene_count == 0) {
+        if (a.scene_count > 0 || a.set_count > 0 || a.json)
+            return cli_usage_error("--paper takes no scene, --set or --json");
+        return cli_paper_table(stdout, markdown);
+    }
+    bool many = a.scene_count > 1;
+    if (a.json && many)
+        printf("{\"scenes\": [");
+    for (int i = 0; i < a.scene_count; i++)
+        if ((rc = compare_scene(&a, a.scenes[i], i == 0, many)))
+            return rc;
+    if (a.json)
+        printf("%s\n", many ? "]}" : "");
+    return 0;
+}
