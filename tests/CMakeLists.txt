@@ -2,10 +2,21 @@
 function(mole_test name label)
   add_executable(${name} ${ARGN})
   target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests ${CMAKE_SOURCE_DIR}/src)
+  target_link_libraries(${name} PRIVATE mole_analytic mole_io)
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES LABELS ${label}
     ENVIRONMENT "MOLE_SCENES_DIR=${CMAKE_SOURCE_DIR}/scenes;MOLESIM=$<TARGET_FILE:molesim>")
 endfunction()
+
+mole_test(test_params unit unit/test_params.c)
+mole_test(test_scene unit unit/test_scene.c)
+mole_test(test_analytic_physics physics physics/test_analytic_physics.c)
+mole_test(test_paper regression regression/test_paper.c)
+
+# the command line: exit codes, one-line errors, JSON shape
+add_test(NAME test_cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_cli.sh
+  $<TARGET_FILE:molesim> ${CMAKE_SOURCE_DIR}/scenes)
+set_tests_properties(test_cli PROPERTIES LABELS unit)
 
 # areas with their own tests
 foreach(area sim sweep render)

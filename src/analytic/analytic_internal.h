@@ -17,13 +17,18 @@ typedef struct Dynamics {
     bool active[3];
 } Dynamics;
 
-/* an event function g(y) = a . y + c; the event fires when g reaches zero from above */
+/* an event function g(y) = a . y + c; the event fires when g reaches zero from above.
+ * An `extremum` event (a speed maximum or minimum) does not end the regime: a solver may
+ * note it in SegmentResult.extrema and go on with -g, or return it as a terminal event and
+ * let the driver restart the regime (both give the same answer). */
 typedef struct EventFn {
     double a[Y_N];
     double c;
+    bool extremum;
 } EventFn;
 
 #define MAX_EVENT_FNS 6
+#define MAX_EXTREMA 16
 
 /* what a segment solver reports */
 typedef struct SegmentResult {
@@ -31,6 +36,8 @@ typedef struct SegmentResult {
     double t;           /* s, time of the event (or t_limit) */
     double y[Y_N];      /* state there */
     long steps;         /* integrator steps or marcher evaluations */
+    int extremum_count; /* extremum events passed on the way, in time order */
+    double extremum_y[MAX_EXTREMA][Y_N];
 } SegmentResult;
 
 /* integrates the regime from (t0, y0) until the first event or t_limit, pushing samples
@@ -43,7 +50,14 @@ typedef MoleStatus (*SegmentSolver)(void* ctx, const Dynamics* d, const EventFn*
 MoleStatus mole_hybrid_run(const MoleParams* p, SegmentSolver solve, void* ctx,
                            MoleTrajectory* traj, MoleStroke* out, MoleError* err);
 
-/* closed-form solver (exact.c) and RK45 solver (rk45.c) */
+/* the closed-form solver's context: the eigen-decomposition of the last regime */
+typedef struct ExactCache {
+    bool valid;
+    Dynamics d;
+    double lambda[3], V[3][3];
+} ExactCache;
+
+/* closed-form solver (exact.c, ctx: an ExactCache or NULL) and RK45 solver (rk45.c) */
 MoleStatus mole_exact_segment(void* ctx, const Dynamics* d, const EventFn* ev, int nev,
                               double t0, const double y0[Y_N], double t_limit,
                               MoleTrajectory* traj, SegmentResult* res, MoleError* err);

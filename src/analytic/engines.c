@@ -5,7 +5,8 @@ MoleStatus mole_analytic_run(const MoleParams* p, const MoleRunOptions* opt, Mol
                              MoleError* err)
 {
     mole_stroke_init(out, MOLE_ENGINE_ANALYTIC);
-    return mole_hybrid_run(p, mole_exact_segment, NULL, opt ? opt->traj : NULL, out, err);
+    ExactCache cache = {.valid = false};
+    return mole_hybrid_run(p, mole_exact_segment, &cache, opt ? opt->traj : NULL, out, err);
 }
 
 MoleStatus mole_rk45_run(const MoleParams* p, const MoleRunOptions* opt, MoleStroke* out,

@@ -88,7 +88,26 @@ void mole_sym_eigen(int n, const double Ain[3][3], double lambda[3], double V[3]
         lambda[i] = A[i][i];
 }
 
-static void modal_init(const Dynamics* d, const double y0[Y_N], Modal* m)
+/* the eigen-decomposition of the last regime: a regime restarted at a new state (the
+ * speed-extremum events) reuses it */
+static void eigen_cached(ExactCache* cache, int n, const Dynamics* d, const double A[3][3],
+                         double lambda[3], double V[3][3])
+{
+    if (cache && cache->valid && memcmp(&cache->d, d, sizeof *d) == 0) {
+        memcpy(lambda, cache->lambda, sizeof cache->lambda);
+        memcpy(V, cache->V, sizeof cache->V);
+        return;
+    }
+    mole_sym_eigen(n, A, lambda, V);
+    if (cache) {
+        cache->d = *d;
+        memcpy(cache->lambda, lambda, sizeof cache->lambda);
+        memcpy(cache->V, V, sizeof cache->V);
+        cache->valid = true;
+    }
+}
+
+static void modal_init(ExactCache* cache, const Dynamics* d, const double y0[Y_N], Modal* m)
 {
     memset(m, 0, sizeof *m);
     memcpy(m->y0, y0, sizeof m->y0);
@@ -110,7 +129,7 @@ static void modal_init(const Dynamics* d, const double y0[Y_N], Modal* m)
         for (int j = 0; j < n; j++)
             A[i][j] = d->K[m->dof[i]][m->dof[j]] / (sq[i] * sq[j]);
     double lambda[3], V[3][3];
-    mole_sym_eigen(n, (const double(*)[3])A, lambda, V);
+    eigen_cached(cache, n, d, (const double(*)[3])A, lambda, V);
     double lmax = 0.0;
     for (int k = 0; k < n; k++)
         lmax = fmax(lmax, fabs(lambda[k]));
@@ -184,11 +203,11 @@ static void gform_init(const Modal* m, const EventFn* ev, GForm* g)
     memset(g, 0, sizeof *g);
     g->p0 = ev->c;
     g->scale = fabs(ev->c);
+    bool active[3] = {false, false, false};
+    for (int i = 0; i < m->n; i++)
+        active[m->dof[i]] = true;
     for (int j = 0; j < Y_N; j++) {
-        bool active = false;
-        for (int i = 0; i < m->n; i++)
-            active = active || m->dof[i] == j % 3;
-        if (!active) {
+        if (!active[j % 3]) {
             g->p0 += ev->a[j] * m->y0[j];
             g->scale += fabs(ev->a[j] * m->y0[j]);
         }
@@ -209,7 +228,7 @@ static void gform_init(const Modal* m, const EventFn* ev, GForm* g)
             g->p0 += al * m->P[k];
             g->A[k] = al * m->C[k] + be * w * m->S[k];
             g->B[k] = al * m->S[k] - be * w * m->C[k];
-            double R = hypot(g->A[k], g->B[k]);
+            double R = sqrt(g->A[k] * g->A[k] + g->B[k] * g->B[k]);
             g->L2 += w * w * R;
             g->L3 += w * w * w * R;
             g->scale += fabs(al * m->P[k]) + R;
@@ -249,19 +268,52 @@ static double safe_step(double g, double d1, double L2)
     return d1 < 0 ? g / -d1 : INFINITY;
 }
 
+/* g is at zero at tau (a regime's start, or an extremum just passed): the first h > 0 from
+ * which g is certified positive again, or 0 if g really heads below the noise floor (the
+ * event is immediate). v holds g, g', g'' and the noise there. */
+static double step_off_zero(const GForm* g, const double v[4])
+{
+    double dn = NOISE_REL * (fabs(g->p1) + sqrt(g->L2 * g->scale));
+    double ddn = NOISE_REL * g->L2;
+    double h = 0.0;
+    if (v[2] > ddn) {
+        /* curving up: lower bound g + g' h + g'' h^2 / 2 - L3 h^3 / 6, unless the dip before
+         * the rise (g' < 0) goes deeper than the noise */
+        double dip = v[1] < 0 ? v[1] * v[1] / (2.0 * v[2]) : 0.0;
+        if (dip <= v[3])
+            h = g->L3 > 0 ? 1.5 * v[2] / g->L3 : INFINITY;
+        for (int it = 0; it < 60 && h > 0 && isfinite(h); it++, h *= 0.5) {
+            double lb = v[0] + v[1] * h + 0.5 * v[2] * h * h - g->L3 * h * h * h / 6.0;
+            if (lb > v[3])
+                return h;
+        }
+        return h > 0 && isfinite(h) ? 0.0 : h;
+    }
+    if (v[1] > dn) /* heading up: lower bound g + g' h - L2 h^2 / 2 */
+        return g->L2 > 0 ? v[1] / g->L2 : INFINITY;
+    return 0.0;
+}
+
+static void gform_negate(GForm* g)
+{
+    g->p0 = -g->p0, g->p1 = -g->p1, g->p2 = -g->p2;
+    for (int k = 0; k < 3; k++)
+        g->A[k] = -g->A[k], g->B[k] = -g->B[k];
+}
+
 MoleStatus mole_exact_segment(void* ctx, const Dynamics* d, const EventFn* ev, int nev,
                               double t0, const double y0[Y_N], double t_limit,
                               MoleTrajectory* traj, SegmentResult* res, MoleError* err)
 {
-    (void)ctx;
     Modal m;
-    modal_init(d, y0, &m);
+    modal_init(ctx, d, y0, &m);
     GForm gf[MAX_EVENT_FNS];
     double next[MAX_EVENT_FNS]; /* each g is certified positive on [0, next[k]) */
     double tau_limit = t_limit - t0;
     int fired = -1;
     double tau_fired = tau_limit;
     long evals = 0;
+    res->extremum_count = 0;
     for (int k = 0; k < nev && fired < 0; k++) {
         gform_init(&m, &ev[k], &gf[k]);
         double v[4];
@@ -270,24 +322,8 @@ MoleStatus mole_exact_segment(void* ctx, const Dynamics* d, const EventFn* ev, i
         next[k] = 0.0;
         if (v[0] > v[3])
             continue;
-        /* g starts at zero (the housing's velocity as it starts to slip). It fires at once
-         * only if it really heads below the noise floor; else it is stepped off with the
-         * lower bound g + g' h + g'' h^2 / 2 - L3 h^3 / 6 (or the L2 one when g'' <= 0) */
-        double dn = NOISE_REL * (fabs(gf[k].p1) + sqrt(gf[k].L2 * gf[k].scale));
-        double ddn = NOISE_REL * gf[k].L2;
-        double h = 0.0;
-        if (v[2] > ddn) {
-            double dip = v[1] < 0 ? v[1] * v[1] / (2.0 * v[2]) : 0.0;
-            if (dip <= v[3])
-                h = gf[k].L3 > 0 ? 1.5 * v[2] / gf[k].L3 : INFINITY;
-            for (int it = 0; it < 60 && h > 0 && isfinite(h); it++, h *= 0.5) {
-                double lb = v[0] + v[1] * h + 0.5 * v[2] * h * h - gf[k].L3 * h * h * h / 6.0;
-                if (lb > v[3])
-                    break;
-            }
-        } else if (v[1] > dn) {
-            h = gf[k].L2 > 0 ? v[1] / gf[k].L2 : INFINITY;
-        }
+        /* g starts at zero (the housing's velocity as it starts to slip) */
+        double h = step_off_zero(&gf[k], v);
         if (h > 0) {
             next[k] = h;
         } else {
@@ -307,19 +343,25 @@ MoleStatus mole_exact_segment(void* ctx, const Dynamics* d, const EventFn* ev, i
                               "the event locator did not converge near t = %.9g s", t0 + next[k]);
         double v[4];
         gform_eval(&m, &gf[k], next[k], v);
-        if (v[0] <= v[3]) {
-            fired = k;
-            tau_fired = next[k];
-            break;
+        double h = v[0] <= v[3] ? 0.0 : safe_step(v[0], v[1], gf[k].L2);
+        if (h > 4e-16 * (1.0 + next[k])) {
+            next[k] += h;
+            continue;
         }
-        double h = safe_step(v[0], v[1], gf[k].L2);
-        if (!(h > 4e-16 * (1.0 + next[k]))) {
-            /* a tangency at the noise floor: as good as a root */
-            fired = k;
-            tau_fired = next[k];
-            break;
+        /* a root (or a tangency at the noise floor, as good as one) */
+        if (ev[k].extremum && res->extremum_count < MAX_EXTREMA) {
+            modal_state(&m, next[k], res->extremum_y[res->extremum_count++]);
+            gform_negate(&gf[k]);
+            for (int i = 0; i < 3; i++)
+                v[i] = -v[i];
+            h = step_off_zero(&gf[k], v);
+            if (h > 0) {
+                next[k] += h;
+                continue;
+            }
         }
-        next[k] += h;
+        fired = k;
+        tau_fired = next[k];
     }
     res->fired = fired;
     res->t = t0 + tau_fired;

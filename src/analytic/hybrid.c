@@ -88,6 +88,7 @@ static int build_events(const MoleParams* p, const Regime* r, double f, EventFn*
             double s = (double)(r->dir * r->vmax_sign) / p->M2;
             ev[n].a[Y_X0] = s * p->k0, ev[n].a[Y_X2] = -s * p->k0;
             ev[n].c = -s * (double)r->dir * f;
+            ev[n].extremum = true;
             slot[n++] = SLOT_VMAX;
         }
     }
@@ -144,6 +145,12 @@ MoleStatus mole_hybrid_run(const MoleParams* p, SegmentSolver solve, void* ctx,
         out->steps += seg.steps;
         if (st != MOLE_OK)
             return st;
+        /* speed extrema the solver passed without stopping: maxima and minima alternate */
+        for (int i = 0; i < seg.extremum_count; i++) {
+            if (r.vmax_sign > 0)
+                vmax = fmax(vmax, fabs(seg.extremum_y[i][Y_V2]));
+            r.vmax_sign = -r.vmax_sign;
+        }
         t = seg.t;
         memcpy(y, seg.y, sizeof y);
         if (seg.fired < 0) {

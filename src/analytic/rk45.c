@@ -229,6 +229,7 @@ MoleStatus mole_rk45_segment(void* ctx, const Dynamics* d, const EventFn* ev, in
     }
     long steps = 0;
     res->fired = -1;
+    res->extremum_count = 0; /* extrema are returned as terminal events: the driver restarts */
     while (t < t_limit) {
         if (++steps > o->max_steps)
             return mole_error(err, MOLE_ERR_LIMIT, "rk45 took more than %ld steps by t = %g s",

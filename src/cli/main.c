@@ -40,10 +40,8 @@ static const Command COMMANDS[] = {
 
 int main(int argc, char** argv)
 {
-    if (argc < 2) {
-        fputs(USAGE, stderr);
-        return CLI_EXIT_USAGE;
-    }
+    if (argc < 2)
+        return cli_usage_error("missing command (see molesim --help)");
     if (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0 ||
         strcmp(argv[1], "help") == 0) {
         fputs(USAGE, stdout);

@@ -47,6 +47,7 @@ _Noreturn void mole_assert_fail(const char* cond, const char* file, int line);
 #define MOLE_MM 1e-3         /* m per mm */
 #define MOLE_N_PER_MM 1e3    /* (N/m) per (N/mm) */
 #define MOLE_G_TO_KG 1e-3    /* kg per g */
+#define MOLE_PI 3.14159265358979323846
 
 /* monotonic wall clock in seconds, for benchmarks and progress only (never for results) */
 double mole_wall_seconds(void);

@@ -2,6 +2,7 @@
 #include "model.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -44,7 +45,10 @@ const char* mole_end_name(MoleEnd end)
 
 void mole_stroke_init(MoleStroke* s, MoleEngine engine)
 {
-    memset(s, 0, sizeof *s);
+    /* everything but the event array, which is filled up to event_count (4 KiB a stroke
+     * saved in sweeps) */
+    memset(s, 0, offsetof(MoleStroke, events));
+    s->steps = 0;
     s->engine = engine;
     s->first_impact = NAN;
 }

@@ -1,0 +1,90 @@
+#!/bin/sh
+# unit: the command line's contract (design.md 4): exit codes 0/1/2, one-line errors naming
+# file, line and key, one JSON object on stdout.
+M=$1
+S=$2
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+fail=0
+checks=0
+
+# expect CODE "STDERR-SUBSTRING" command...
+expect() {
+    code=$1 want=$2
+    shift 2
+    checks=$((checks + 1))
+    "$@" >"$T/out" 2>"$T/err"
+    got=$?
+    if [ "$got" != "$code" ]; then
+        echo "FAIL: '$*' exited $got, want $code; stderr: $(cat "$T/err")"
+        fail=$((fail + 1))
+        return
+    fi
+    if [ -n "$want" ] && ! grep -qF -- "$want" "$T/err"; then
+        echo "FAIL: '$*' stderr lacks '$want': $(cat "$T/err")"
+        fail=$((fail + 1))
+        return
+    fi
+    if [ "$code" != 0 ] && [ "$(wc -l <"$T/err")" != 1 ]; then
+        echo "FAIL: '$*' error is not one line: $(cat "$T/err")"
+        fail=$((fail + 1))
+    fi
+}
+
+printf 'M0: 0.3\ndnesity: 3\n' >"$T/typo.yaml"
+printf 'M0: -0.3\n' >"$T/neg.yaml"
+printf 'M0: [0.3\n' >"$T/broken.yaml"
+
+expect 0 "" "$M" --help
+expect 0 "" "$M" run --help
+expect 0 "" "$M" compare --help
+expect 0 "" "$M" bench --help
+expect 2 "unknown command 'fly'" "$M" fly
+expect 2 "" "$M"
+expect 2 "$T/typo.yaml:2: unknown key 'dnesity'" "$M" run "$T/typo.yaml"
+expect 2 "$T/neg.yaml:1: M0 must be above 0" "$M" run "$T/neg.yaml"
+expect 2 "$T/broken.yaml:" "$M" run "$T/broken.yaml"
+expect 2 "$T/missing.yaml: cannot open" "$M" run "$T/missing.yaml"
+expect 2 "--set k0: expected KEY=VALUE" "$M" run "$S/paper.yaml" --set k0
+expect 2 "--set M1=-1: M1 must be above 0" "$M" run "$S/paper.yaml" --set M1=-1
+expect 2 "unknown key 'dnesity'" "$M" run "$S/paper.yaml" --set dnesity=1
+expect 2 "--dt must be a number" "$M" run "$S/paper.yaml" --dt 5
+expect 2 "--dt must be a number" "$M" run "$S/paper.yaml" --dt nan
+expect 2 "--engine must be" "$M" run "$S/paper.yaml" --engine warp
+expect 2 "unknown option '--bogus'" "$M" run "$S/paper.yaml" --bogus
+expect 2 "--stop rest (the full stroke) is not available on the analytic engine" \
+    "$M" run "$S/paper.yaml" --stop rest
+# t_max reached first is a failed simulation: exit 1
+expect 1 "t_max = 0.001 s reached" "$M" run "$S/paper.yaml" --set t_max=0.001
+
+# one JSON object with the contract's fields
+expect 0 "" "$M" run "$S/table3-max.yaml" --json
+for key in '"engine": "analytic"' '"finished": true' '"end": "stopped"' '"displacement_mm": 124.98' \
+    '"max_backward_mm": ' '"first_impact_s": ' '"housing_vmax_m_s": ' '"impacts": 1' \
+    '"events": [' '"params": {' '"k0": 1500'; do
+    checks=$((checks + 1))
+    grep -qF -- "$key" "$T/out" || { echo "FAIL: run --json lacks $key"; fail=$((fail + 1)); }
+done
+checks=$((checks + 1))
+[ "$(wc -l <"$T/out")" = 1 ] || { echo "FAIL: run --json is not one line"; fail=$((fail + 1)); }
+
+# --out writes the trajectory at a fixed rate and the events at their exact times
+expect 0 "" "$M" run "$S/table3-max.yaml" --out "$T/run" --sample-dt 0.001
+checks=$((checks + 1))
+head -2 "$T/run/trajectory.csv" | grep -q '^t_s,x0_mm,x1_mm,x2_mm,v0_m_s,v1_m_s,v2_m_s' ||
+    { echo "FAIL: trajectory header"; fail=$((fail + 1)); }
+checks=$((checks + 1))
+rows=$(grep -c '^[0-9]' "$T/run/trajectory.csv")
+[ "$rows" = 117 ] || { echo "FAIL: $rows trajectory rows, want 117 (0..0.116 s)"; fail=$((fail + 1)); }
+checks=$((checks + 1))
+grep -q '^0.01704342847.*,impact$' "$T/run/events.csv" ||
+    { echo "FAIL: events.csv lacks the impact"; fail=$((fail + 1)); }
+
+# the same run twice gives the same bytes
+"$M" run "$S/table3-min.yaml" --json >"$T/a"
+"$M" run "$S/table3-min.yaml" --json >"$T/b"
+checks=$((checks + 1))
+cmp -s "$T/a" "$T/b" || { echo "FAIL: two runs differ"; fail=$((fail + 1)); }
+
+echo "$((checks - fail)) passed, $fail failed"
+[ "$fail" = 0 ]
