@@ -19,7 +19,7 @@ pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
 add_library(mole_warnings INTERFACE)
 target_compile_options(mole_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wmissing-prototypes -Wstrict-prototypes -Wvla
-  -ffp-contract=off $<$<BOOL:${MOLE_WERROR}>:-Werror>)
+  -ffp-contract=off -fno-math-errno $<$<BOOL:${MOLE_WERROR}>:-Werror>)
 target_compile_definitions(mole_warnings INTERFACE _POSIX_C_SOURCE=200809L)
 if(MOLE_ASAN)
   target_compile_options(mole_warnings INTERFACE -fsanitize=address,undefined
