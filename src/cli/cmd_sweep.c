@@ -208,12 +208,13 @@ static void print_json(FILE* f, const MoleGrid* g, const MoleSweepSummary* s, Mo
 }
 
 static void print_text(FILE* f, const MoleGrid* g, const MoleSweepSummary* s, MoleEngine engine,
-                       const char* csv)
+                       const char* csv, bool mpi)
 {
     char d[512];
     long fresh = s->groups - s->resumed;
-    fprintf(f, "sweep     %ld groups on %s, %d worker%s, %.3f s", s->groups,
-            mole_engine_name(engine), s->jobs, s->jobs == 1 ? "" : "s", s->wall_s);
+    fprintf(f, "sweep     %ld groups on %s, %d %s%s, %.3f s", s->groups,
+            mole_engine_name(engine), s->jobs, mpi ? "MPI rank" : "worker",
+            s->jobs == 1 ? "" : "s", s->wall_s);
     if (fresh > 0 && s->wall_s > 0)
         fprintf(f, ", %.0f groups/s", (double)fresh / s->wall_s);
     if (s->already_done)
@@ -314,9 +315,9 @@ static int sweep_main(int argc, char** argv, int rank, int ranks)
         if (s.run.json)
             print_json(stdout, &g, &sum, s.run.engine, s.run.out, s.sort ? gridcsv : NULL);
         else if (csv)
-            print_text(stdout, &g, &sum, s.run.engine, s.run.out);
+            print_text(stdout, &g, &sum, s.run.engine, s.run.out, ranks > 1);
         else if (isatty(STDERR_FILENO))
-            print_text(stderr, &g, &sum, s.run.engine, NULL); /* the rows are on stdout */
+            print_text(stderr, &g, &sum, s.run.engine, NULL, ranks > 1); /* rows: stdout */
         if (s.sort && !s.run.json)
             printf("sorted    %ld finished groups by S into %s (grid in %s)\n", sorted,
                    s.run.out, gridcsv);

@@ -100,6 +100,9 @@ MoleStatus mole_grid_add_vary(MoleGrid* g, const char* spec, MoleError* err)
         return mole_error(err, MOLE_ERR_INVALID,
                           "--vary '%s': expected KEY=START:STOP:STEP", spec);
     *eq = '\0';
+    int colons = 0;
+    for (const char* c = eq + 1; *c; c++)
+        colons += *c == ':';
     char* part[3];
     int n = 0;
     for (char *p = eq + 1, *colon; n < 3; p = colon + 1) {
@@ -109,7 +112,7 @@ MoleStatus mole_grid_add_vary(MoleGrid* g, const char* spec, MoleError* err)
         *colon = '\0';
     }
     double v[3];
-    if (n != 3 || strchr(part[2], ':') || !mole_parse_double(part[0], &v[0]) ||
+    if (n != 3 || colons != 2 || !mole_parse_double(part[0], &v[0]) ||
         !mole_parse_double(part[1], &v[1]) || !mole_parse_double(part[2], &v[2]))
         return mole_error(err, MOLE_ERR_INVALID,
                           "--vary '%s': expected KEY=START:STOP:STEP with three numbers", spec);
