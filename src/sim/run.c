@@ -1,0 +1,380 @@
+/* sim: the stroke driver. Steps the scene, reads the paper's events off the state (with
+ * sub-step interpolation for their times), applies the end rules, guards against numerical
+ * failure, records the trajectory and the energy budget.
+ *
+ * Reading the state of a symplectic Euler step: after the step from t_n to t_n+1 the body
+ * velocity u_n is the mean velocity over that step (x_n+1 = x_n + h_n u_n), so positions are
+ * known at the step times and velocities at the half steps. The velocity at t_n is
+ * interpolated between u_n-1 and u_n (exact for constant acceleration). */
+#include "sim_internal.h"
+
+#include <math.h>
+#include <string.h>
+
+/* guards */
+#define GUARD_ENERGY_REL 0.02  /* the budget may exceed its start by 2% of E0 ... */
+#define GUARD_ENERGY_ABS 1e-6  /* ... plus 1 uJ (a spring of 1 N/mm at 0.045 mm) */
+#define GUARD_DEPTH 1e-3       /* m: a contact 1 mm deep means the solver lost it */
+#define GUARD_RANGE 10.0       /* m: a body 10 m away has run off */
+/* full stroke at rest: the hammer's kinetic and spring energy relative to the housing below
+ * this fraction of E0 can no longer move the housing measurably (1e-6 E0 ~ 2 uJ) */
+#define REST_ENERGY_REL 1e-6
+
+enum { COL_IMPULSE, COL_KINETIC, COL_SPRING, COL_FRICTION, COL_BALANCE, COL_COUNT };
+
+/* the state at one step time: positions, velocities (interpolated), energy budget */
+typedef struct Sample {
+    double t;
+    double y[6];
+    double extra[COL_COUNT];
+} Sample;
+
+/* the driver's memory of the last steps */
+typedef struct Driver {
+    OdeSim* s;
+    MoleStroke* out;
+    MoleTrajectory* traj;
+    int col[COL_COUNT];
+    double e0;          /* J */
+    double dissipated;  /* J, work of friction on the housing, >= 0 */
+    double impulse_acc; /* N s, anvil impulse since the last sample */
+    double t_n;         /* s, time of x_n */
+    double x_n[3], x_nm1[3];
+    double u_nm1[3], u_nm2[3]; /* mean velocities of the last two steps */
+    double h_nm1, h_nm2;
+    int dir;            /* housing: 0 stuck, +1/-1 sliding */
+    bool released, post_impact, prev_contact, impulse_nm1, pending_vmax;
+    double max_backward, vmax;
+    Sample prev;        /* the last complete sample (state at t_n-1) */
+    MoleOdeStats stats;
+} Driver;
+
+static int sign_of(double v)
+{
+    return (v > 0) - (v < 0);
+}
+
+static double friction_force(const MoleParams* p, double mu, double x2)
+{
+    /* seed eq. (1): f = mu g (M0 + M1 + M2) + mu N(x2) */
+    return mu * p->g * (p->M0 + p->M1 + p->M2) + mu * mole_resistance_at(p, x2);
+}
+
+/* the energy budget at a state: kinetic, springs, dissipated by friction, balance */
+static void budget(const Driver* d, const double y[6], double extra[COL_COUNT])
+{
+    const MoleParams* p = &d->s->p;
+    double m[3] = {p->M0, p->M1, p->M2};
+    double k = 0;
+    for (int i = 0; i < 3; i++) {
+        const dReal* v = dBodyGetLinearVel(d->s->body[i]);
+        k += 0.5 * m[i] * (y[3 + i] * y[3 + i] + v[1] * v[1] + v[2] * v[2]);
+    }
+    double u = ode_sim_spring_energy(d->s, y);
+    extra[COL_KINETIC] = k;
+    extra[COL_SPRING] = u;
+    extra[COL_FRICTION] = d->dissipated;
+    extra[COL_BALANCE] = k + u + d->dissipated - d->e0;
+    extra[COL_IMPULSE] = d->impulse_acc;
+}
+
+/* pushes the samples due in (prev.t, cur.t], interpolated between the two states */
+static void record(Driver* d, const Sample* cur)
+{
+    MoleTrajectory* tr = d->traj;
+    if (!tr)
+        return;
+    bool first = true;
+    for (double ts = mole_traj_next_time(tr); ts <= cur->t && tr->count < tr->capacity;
+         ts = mole_traj_next_time(tr)) {
+        double w = cur->t > d->prev.t ? (ts - d->prev.t) / (cur->t - d->prev.t) : 1.0;
+        if (ts <= d->prev.t)
+            w = 0;
+        double y[6], ex[MOLE_TRAJ_MAX_EXTRA] = {0};
+        for (int i = 0; i < 6; i++)
+            y[i] = d->prev.y[i] + w * (cur->y[i] - d->prev.y[i]);
+        for (int c = 0; c < COL_COUNT; c++)
+            if (d->col[c] >= 0)
+                ex[d->col[c]] = d->prev.extra[c] + w * (cur->extra[c] - d->prev.extra[c]);
+        /* the impulse is a sum over the interval, not a level */
+        if (d->col[COL_IMPULSE] >= 0)
+            ex[d->col[COL_IMPULSE]] = first ? cur->extra[COL_IMPULSE] : 0.0;
+        if (first)
+            d->impulse_acc = 0;
+        first = false;
+        mole_traj_push(tr, ts, y, ex);
+    }
+}
+
+/* sub-step location of the housing's stop: the mean velocities u_nm2, u_nm1 of the two
+ * sliding steps give the deceleration a; velocity zero and position there follow from
+ * constant a (the friction and the slowly varying spring force) */
+static void locate_stop(const Driver* d, double* t_stop, double* x_stop)
+{
+    double u1 = d->u_nm1[B_HOUSING], a = 0;
+    bool have2 = sign_of(d->u_nm2[B_HOUSING]) == sign_of(u1) && !d->impulse_nm1 && d->h_nm2 > 0;
+    if (have2)
+        a = (u1 - d->u_nm2[B_HOUSING]) / (0.5 * (d->h_nm2 + d->h_nm1));
+    double mid = d->t_n - 0.5 * d->h_nm1; /* time of the mean velocity u_nm1 */
+    double x_mid = 0.5 * (d->x_nm1[B_HOUSING] + d->x_n[B_HOUSING]) - a * d->h_nm1 * d->h_nm1 / 8;
+    if (!(a * u1 < 0)) {
+        /* no usable deceleration (a single sliding step): stop at the end of that step */
+        *t_stop = d->t_n;
+        *x_stop = d->x_n[B_HOUSING];
+        return;
+    }
+    double tau = -u1 / a;
+    *t_stop = mid + tau;
+    *x_stop = x_mid + u1 * tau + 0.5 * a * tau * tau;
+}
+
+static MoleStatus fail(Driver* d, MoleError* err, const char* what)
+{
+    return mole_error(err, MOLE_ERR_DIVERGED,
+                      "ode engine diverged at t = %.6g s, step %ld (dt %g s): %s; try a smaller "
+                      "--dt", d->t_n, d->stats.steps, d->s->h_prev, what);
+}
+
+/* the full stroke's rest: the housing is stuck and nothing left inside can move it again */
+static bool at_rest(const Driver* d, const Sample* cur)
+{
+    const MoleParams* p = &d->s->p;
+    const double* y = cur->y;
+    if (d->dir != 0)
+        return false;
+    /* the suppressor oscillates on k0 about the housing: its largest pull k0 A stays < f */
+    double rel = y[0] - y[2], vrel = y[3] - y[5];
+    double amp = sqrt(rel * rel + p->M0 / p->k0 * vrel * vrel);
+    if (!(p->k0 * amp < friction_force(p, p->mu_s, y[2])))
+        return false;
+    /* the hammer has (almost) no energy relative to the housing and the suppressor's swing
+     * cannot reach its spring */
+    double c = ode_sim_compression(d->s, y);
+    double eh = 0.5 * p->M1 * (y[4] - y[5]) * (y[4] - y[5]) + (c > 0 ? 0.5 * p->k1 * c * c : 0);
+    if (!(eh < REST_ENERGY_REL * d->e0))
+        return false;
+    return y[1] - (y[2] + amp) >= p->preload || c > 0;
+}
+
+static void finish(Driver* d, MoleEnd end, double t, double x2)
+{
+    MoleStroke* out = d->out;
+    out->end = end;
+    out->t_end = t;
+    out->displacement = x2;
+    if (!d->post_impact)
+        d->max_backward = fmin(d->max_backward, x2);
+    out->max_backward = d->max_backward;
+    out->housing_vmax = d->post_impact ? d->vmax : 0.0;
+    out->finished = (end == MOLE_END_STOPPED) || (end == MOLE_END_REST && out->impacts > 0);
+}
+
+MoleStatus mole_ode_run_config(const MoleParams* p, const MoleRunOptions* opt,
+                               const MoleOdeConfig* cfg, MoleStroke* out, MoleOdeStats* stats,
+                               MoleError* err)
+{
+    mole_stroke_init(out, MOLE_ENGINE_ODE);
+    double h = MOLE_ODE_DEFAULT_DT;
+    if (cfg && cfg->dt > 0)
+        h = cfg->dt;
+    if (opt && opt->dt > 0)
+        h = opt->dt;
+    bool naive = cfg && cfg->naive;
+    bool paper = p->stop == MOLE_STOP_PAPER;
+
+    OdeSim sim;
+    MoleStatus st = ode_sim_init(&sim, p, naive, err);
+    if (st != MOLE_OK) {
+        ode_sim_deinit(&sim);
+        return st;
+    }
+    Driver d;
+    memset(&d, 0, sizeof d);
+    d.s = &sim;
+    d.out = out;
+    d.traj = opt ? opt->traj : NULL;
+    d.e0 = 0.5 * p->k1 * p->preload * p->preload; /* everything at rest, force spring at c */
+    d.stats.e0 = d.e0;
+    for (int c = 0; c < COL_COUNT; c++)
+        d.col[c] = -1;
+    if (d.traj && d.traj->count == 0) {
+        static const char* const names[COL_COUNT] = {"anvil_impulse_N_s", "kinetic_J",
+                                                     "spring_J", "friction_work_J",
+                                                     "energy_balance_J"};
+        for (int c = 0; c < COL_COUNT; c++)
+            d.col[c] = mole_traj_add_column(d.traj, names[c], 1.0);
+    }
+    d.max_backward = 0;
+    d.prev.t = 0;
+    budget(&d, d.prev.y, d.prev.extra);
+    d.prev.extra[COL_BALANCE] = 0;
+    if (d.traj && d.traj->count == 0 && mole_traj_next_time(d.traj) <= 0)
+        mole_traj_push(d.traj, 0, d.prev.y, NULL);
+    bool free_housing = !(friction_force(p, p->mu_s, 0) > 0);
+    long ccd0 = ode_ccd_calls();
+
+    while (out->end == MOLE_END_NONE) {
+        if (d.t_n >= p->t_max) {
+            finish(&d, MOLE_END_TMAX, d.t_n, d.x_n[B_HOUSING]);
+            break;
+        }
+        OdeStepInfo info;
+        ode_sim_step(&sim, h, &info);
+        d.stats.steps++;
+        double u_n[3], x_np1[3];
+        ode_sim_velocities(&sim, u_n);
+        ode_sim_positions(&sim, x_np1);
+
+        /* guards: NaN or inf, run-off, deep contacts */
+        bool finite = true;
+        for (int i = 0; i < 3; i++)
+            finite = finite && isfinite(u_n[i]) && isfinite(x_np1[i]) &&
+                     fabs(x_np1[i]) < GUARD_RANGE;
+        if (!finite) {
+            st = fail(&d, err, "a body's position or velocity is not finite (or ran off)");
+            break;
+        }
+        double depth = fmax(info.anvil_depth, info.bar_depth);
+        d.stats.max_depth = fmax(d.stats.max_depth, depth);
+        if (depth > GUARD_DEPTH) {
+            char why[160];
+            snprintf(why, sizeof why, "%s contact %.3g mm deep (bound %.3g mm)",
+                     info.anvil_depth > info.bar_depth ? "hammer-anvil" : "housing-bar",
+                     depth / MOLE_MM, GUARD_DEPTH / MOLE_MM);
+            st = fail(&d, err, why);
+            break;
+        }
+
+        /* the state at t_n: velocity interpolated between the step means (the impact step's
+         * velocity is the one after the impulse) */
+        Sample cur;
+        cur.t = d.t_n;
+        double wgt = d.h_nm1 / (d.h_nm1 + info.h);
+        for (int i = 0; i < 3; i++) {
+            cur.y[i] = d.x_n[i];
+            cur.y[3 + i] = info.anvil_contact ? u_n[i] : d.u_nm1[i] + (u_n[i] - d.u_nm1[i]) * wgt;
+        }
+        d.dissipated -= info.friction_work;
+        d.impulse_acc += info.anvil_impulse;
+        budget(&d, cur.y, cur.extra);
+        d.stats.energy_growth = fmax(d.stats.energy_growth, cur.extra[COL_BALANCE]);
+        if (cur.extra[COL_BALANCE] > GUARD_ENERGY_REL * d.e0 + GUARD_ENERGY_ABS) {
+            char why[160];
+            snprintf(why, sizeof why, "energy grew by %.3g J over its start %.3g J (bound %g%%)",
+                     cur.extra[COL_BALANCE], d.e0, 100 * GUARD_ENERGY_REL);
+            st = fail(&d, err, why);
+            break;
+        }
+        if (cur.t > 0)
+            record(&d, &cur);
+
+        /* vmax: the housing's speed right after the impact, extrapolated back from the
+         * first two post-impact step means, then its largest value at the step times */
+        if (d.pending_vmax) {
+            double v_plus = d.u_nm1[2] - (u_n[2] - d.u_nm1[2]) * d.h_nm1 / (d.h_nm1 + info.h);
+            d.vmax = fmax(d.vmax, fabs(v_plus));
+            d.pending_vmax = false;
+        } else if (d.post_impact && !info.anvil_contact) {
+            d.vmax = fmax(d.vmax, fabs(cur.y[5]));
+        }
+
+        /* release: the force spring reaches its free length between t_n and t_n+1 */
+        double c_n = ode_sim_compression(&sim, d.x_n), c_np1 = ode_sim_compression(&sim, x_np1);
+        if (!d.released && c_np1 <= 0) {
+            double tr = d.t_n + info.h * (c_n > c_np1 ? c_n / (c_n - c_np1) : 1.0);
+            mole_stroke_add_event(out, tr, MOLE_EV_RELEASE);
+            d.released = true;
+            if (paper)
+                sim.force_spring_dropped = true; /* the paper's rule: never re-engages */
+        }
+
+        /* impact: a new hammer-anvil contact at t_n; the touch was depth / (closing speed)
+         * earlier */
+        if (info.anvil_contact && !d.prev_contact) {
+            double w = d.u_nm1[B_HAMMER] - d.u_nm1[B_HOUSING];
+            double ti = w > 0 ? d.t_n - info.anvil_depth / w : d.t_n;
+            mole_stroke_add_event(out, ti, MOLE_EV_IMPACT);
+            if (out->impacts == 0) {
+                out->first_impact = ti;
+                d.max_backward = fmin(d.max_backward, d.x_n[B_HOUSING]);
+            }
+            out->impacts++;
+            if (!d.post_impact)
+                d.pending_vmax = true;
+            d.post_impact = true;
+            if (paper) {
+                /* seed eq. (5): M1 and k1 drop out after the impact */
+                sim.hammer_out = true;
+                sim.force_spring_dropped = true;
+                dGeomDisable(sim.hammer_geom);
+            }
+        }
+        d.prev_contact = info.anvil_contact;
+        if (!d.post_impact)
+            d.max_backward = fmin(d.max_backward, d.x_n[B_HOUSING]);
+
+        /* the housing: stuck, or sliding in direction dir */
+        int new_dir = fabs(u_n[B_HOUSING]) < SIM_V_STUCK ? 0 : sign_of(u_n[B_HOUSING]);
+        bool watch = !info.anvil_contact && !(free_housing && !d.post_impact);
+        if (d.dir == 0 && new_dir != 0 && watch) {
+            /* slip: |k0 (x0 - x2)| reached f (seed eq. 1 heaviside) within the last step */
+            double fs = friction_force(p, p->mu_s, d.x_n[2]);
+            double ga = p->k0 * fabs(d.x_nm1[0] - d.x_nm1[2]) - fs;
+            double gb = p->k0 * fabs(d.x_n[0] - d.x_n[2]) - fs;
+            double ts = d.t_n;
+            if (ga < 0 && gb >= 0 && d.stats.steps > 1)
+                ts = d.t_n - d.h_nm1 * gb / (gb - ga);
+            mole_stroke_add_event(out, ts, new_dir > 0 ? MOLE_EV_SLIP_FORWARD
+                                                       : MOLE_EV_SLIP_BACKWARD);
+        } else if (d.dir != 0 && new_dir != d.dir && watch) {
+            /* the housing's velocity reached zero within the last step */
+            double ts, xs;
+            locate_stop(&d, &ts, &xs);
+            mole_stroke_add_event(out, ts, MOLE_EV_STOP);
+            if (paper) {
+                finish(&d, d.post_impact ? MOLE_END_STOPPED : MOLE_END_STOPPED_EARLY, ts, xs);
+                break;
+            }
+            if (new_dir == 0)
+                mole_stroke_add_event(out, ts, MOLE_EV_STICK);
+        }
+        d.dir = new_dir;
+
+        if (!paper && at_rest(&d, &cur) && d.stats.steps > 1) {
+            mole_stroke_add_event(out, cur.t, MOLE_EV_REST);
+            finish(&d, MOLE_END_REST, cur.t, cur.y[2]);
+            break;
+        }
+
+        /* shift the history */
+        d.prev = cur;
+        memcpy(d.x_nm1, d.x_n, sizeof d.x_n);
+        memcpy(d.x_n, x_np1, sizeof d.x_n);
+        memcpy(d.u_nm2, d.u_nm1, sizeof d.u_nm1);
+        memcpy(d.u_nm1, u_n, sizeof u_n);
+        d.h_nm2 = d.h_nm1;
+        d.h_nm1 = info.h;
+        d.impulse_nm1 = info.anvil_contact;
+        d.t_n += info.h;
+    }
+    d.stats.short_steps = sim.short_steps;
+    d.stats.contacts = sim.contacts;
+    d.stats.ccd_calls = ode_ccd_calls() - ccd0;
+    out->steps = d.stats.steps;
+    ode_sim_deinit(&sim);
+    if (stats)
+        *stats = d.stats;
+    if (st != MOLE_OK)
+        return st;
+    if (out->end == MOLE_END_TMAX)
+        return mole_error(err, MOLE_ERR_LIMIT,
+                          "ode engine: t_max = %g s reached at step %ld before the stroke ended",
+                          p->t_max, d.stats.steps);
+    return MOLE_OK;
+}
+
+MoleStatus mole_ode_run(const MoleParams* p, const MoleRunOptions* opt, MoleStroke* out,
+                        MoleError* err)
+{
+    return mole_ode_run_config(p, opt, NULL, out, NULL, err);
+}

@@ -1,0 +1,365 @@
+/* sim: the ODE scene of one stroke (bodies, geoms, joints, contacts) and its single step.
+ *
+ * The scene, x forward along the bar, z up:
+ * - housing M2: a free body lying on the bar. Geoms: the tube (cylinder 40 x 400 mm, the only
+ *   housing geom that touches the bar; ODE has no tube, so the inside is empty for contacts by
+ *   collide bits), the anvil (a disc at the front, inner diameter) and the rear plug.
+ * - suppressor M0 and hammer M1: cylinders on slider joints along the housing's axis, so their
+ *   weight rests on the housing and friction sees mu g (M0 + M1 + M2) (seed eq. 1).
+ * - bar: a static box; housing-bar contacts carry gravity and Coulomb friction
+ *   (dContactApprox1: mu is a coefficient of the normal force of that step).
+ * - regolith: a world linear motor on the housing's x, zero target speed, force limit mu N:
+ *   it holds the housing while the push is below mu N and resists with exactly mu N while it
+ *   slides (design.md 6: exact stick-slip in one LCP row).
+ * - springs: explicit forces (see apply_springs for why not joint stops).
+ * - impact: hammer against anvil through dSpaceCollide, the near callback and one contact
+ *   joint with bounce e and no friction. */
+#include "sim_internal.h"
+
+#include <math.h>
+#include <string.h>
+
+/* collision categories: only tube-bar and hammer-anvil pairs ever reach the near callback */
+enum { CAT_BAR = 1, CAT_TUBE = 2, CAT_ANVIL = 4, CAT_HAMMER = 8, CAT_INNER = 16 };
+
+/* world ERP/CFM: a stiff but regular LCP. The bar's two end contacts give the same friction
+ * row twice (both resist x at z = 0), so their rows need a little CFM or Dantzig fails
+ * ("LCP internal error", design.md 6). 1e-9 m/N softens a 15 N normal by 1.5e-8 m. */
+#define WORLD_CFM 1e-10
+#define BAR_CFM 1e-9
+#define WORLD_ERP 0.2
+
+static void set_geom_axis_x(dGeomID g, double offset_x)
+{
+    /* ODE cylinders lie along their local z; the body's x is the bar's axis */
+    dMatrix3 R;
+    dRFromAxisAndAngle(R, 0, 1, 0, M_PI / 2);
+    dGeomSetOffsetRotation(g, R);
+    dGeomSetOffsetPosition(g, offset_x, 0, 0);
+}
+
+static dBodyID make_body(dWorldID w, double mass, double radius, double length, double x,
+                         double z)
+{
+    dBodyID b = dBodyCreate(w);
+    dMass m;
+    dMassSetCylinderTotal(&m, mass, 1, radius, length); /* direction 1: along x */
+    dBodySetMass(b, &m);
+    dBodySetPosition(b, x, 0, z);
+    /* no auto-disable: a resting housing must wake the instant the hammer strikes */
+    dBodySetAutoDisableFlag(b, 0);
+    return b;
+}
+
+static dGeomID make_cylinder(dSpaceID space, dBodyID b, double radius, double length,
+                             double offset_x, unsigned long cat, unsigned long collide)
+{
+    dGeomID g = dCreateCylinder(space, radius, length);
+    dGeomSetBody(g, b);
+    set_geom_axis_x(g, offset_x);
+    dGeomSetCategoryBits(g, cat);
+    dGeomSetCollideBits(g, collide);
+    return g;
+}
+
+MoleStatus ode_sim_init(OdeSim* s, const MoleParams* p, bool naive, MoleError* err)
+{
+    memset(s, 0, sizeof *s);
+    s->p = *p;
+    s->geo = mole_geometry_hit1();
+    s->naive = naive;
+    double centre[3];
+    if (!mole_geometry_layout(&s->geo, p, centre, err))
+        return MOLE_ERR_INVALID;
+
+    /* ODE's init is reference counted: each stroke takes and releases one reference, so the
+     * library needs no process-wide set-up by the caller */
+    dInitODE2(0);
+    dAllocateODEDataForThread(dAllocateMaskAll);
+    s->world = dWorldCreate();
+    dWorldSetGravity(s->world, 0, 0, -p->g);
+    dWorldSetERP(s->world, WORLD_ERP);
+    dWorldSetCFM(s->world, WORLD_CFM);
+    dWorldSetContactMaxCorrectingVel(s->world, SIM_MAX_CORRECT_VEL);
+    dWorldSetContactSurfaceLayer(s->world, SIM_SURFACE_LAYER);
+    /* each world its own threading implementation, so strokes in several threads are safe
+     * (design.md 6); dWorldStep itself stays single-threaded and deterministic */
+    s->threading = dThreadingAllocateSelfThreadedImplementation();
+    dWorldSetStepThreadingImplementation(
+        s->world, dThreadingImplementationGetFunctions(s->threading), s->threading);
+    s->space = dSimpleSpaceCreate(0);
+    s->contact_group = dJointGroupCreate(0);
+
+    /* housing resting on the bar: its lowest line half a surface layer below the bar's top,
+     * so the contacts exist from the first step and ERP does not push it up */
+    const MoleGeometry* g = &s->geo;
+    double zc = g->housing_radius - 0.5 * SIM_SURFACE_LAYER;
+    s->body[B_HOUSING] = make_body(s->world, p->M2, g->housing_radius, g->housing_length, 0, zc);
+    s->body[B_SUPP] =
+        make_body(s->world, p->M0, g->suppressor_radius, g->suppressor_length, centre[0], zc);
+    s->body[B_HAMMER] =
+        make_body(s->world, p->M1, g->hammer_radius, g->hammer_length, centre[1], zc);
+
+    dBodyID h = s->body[B_HOUSING];
+    s->tube = make_cylinder(s->space, h, g->housing_radius, g->housing_length, 0, CAT_TUBE,
+                            CAT_BAR);
+    s->anvil = make_cylinder(s->space, h, g->housing_inner_radius, g->anvil_thickness,
+                             0.5 * g->housing_length - 0.5 * g->anvil_thickness, CAT_ANVIL,
+                             CAT_HAMMER);
+    s->plug = make_cylinder(s->space, h, g->housing_inner_radius, g->plug_thickness,
+                            -0.5 * g->housing_length + 0.5 * g->plug_thickness, CAT_INNER, 0);
+    s->supp_geom = make_cylinder(s->space, s->body[B_SUPP], g->suppressor_radius,
+                                 g->suppressor_length, 0, CAT_INNER, 0);
+    s->hammer_geom = make_cylinder(s->space, s->body[B_HAMMER], g->hammer_radius,
+                                   g->hammer_length, 0, CAT_HAMMER, CAT_ANVIL);
+    /* the bar: 4 m long (the housing travels well under 1 m), top face at z = 0 */
+    s->bar = dCreateBox(s->space, 4.0, 0.1, 0.02);
+    dGeomSetPosition(s->bar, 0, 0, -0.01);
+    dGeomSetCategoryBits(s->bar, CAT_BAR);
+    dGeomSetCollideBits(s->bar, CAT_TUBE);
+
+    /* slider joints: suppressor and hammer keep the housing's axis and orientation */
+    for (int i = 0; i < 2; i++) {
+        s->slider[i] = dJointCreateSlider(s->world, 0);
+        dJointAttach(s->slider[i], s->body[i], h);
+        dJointSetSliderAxis(s->slider[i], 1, 0, 0);
+    }
+    /* regolith resistance: only when some N can be non-zero */
+    bool resist = p->N > 0;
+    for (int i = 0; i < p->resistance.count; i++)
+        resist = resist || p->resistance.force[i] > 0;
+    if (resist) {
+        s->motor = dJointCreateLMotor(s->world, 0);
+        dJointAttach(s->motor, h, 0);
+        dJointSetLMotorNumAxes(s->motor, 1);
+        dJointSetLMotorAxis(s->motor, 0, 0, 1, 0, 0); /* rel 0: the world's x */
+        dJointSetLMotorParam(s->motor, dParamVel, 0.0);
+        dJointSetLMotorParam(s->motor, dParamFMax, 0.0);
+        dJointSetFeedback(s->motor, &s->motor_fb);
+    }
+
+    for (int i = 0; i < 3; i++)
+        s->x_start[i] = dBodyGetPosition(s->body[i])[0];
+    for (int i = 0; i < 2; i++)
+        s->rel_start[i] = s->x_start[i] - s->x_start[B_HOUSING];
+    return MOLE_OK;
+}
+
+void ode_sim_deinit(OdeSim* s)
+{
+    if (!s->world)
+        return;
+    dJointGroupDestroy(s->contact_group);
+    dSpaceDestroy(s->space); /* destroys its geoms */
+    dWorldSetStepThreadingImplementation(s->world, NULL, NULL);
+    dThreadingFreeImplementation(s->threading);
+    dWorldDestroy(s->world); /* destroys bodies and joints */
+    dCloseODE();
+    s->world = NULL;
+}
+
+void ode_sim_positions(const OdeSim* s, double x[3])
+{
+    for (int i = 0; i < 3; i++)
+        x[i] = dBodyGetPosition(s->body[i])[0] - s->x_start[i];
+}
+
+void ode_sim_velocities(const OdeSim* s, double u[3])
+{
+    for (int i = 0; i < 3; i++)
+        u[i] = dBodyGetLinearVel(s->body[i])[0];
+}
+
+void ode_sim_set_velocity(OdeSim* s, int body, double v)
+{
+    dBodySetLinearVel(s->body[body], v, 0, 0);
+}
+
+double ode_sim_compression(const OdeSim* s, const double x[3])
+{
+    return s->p.preload - (x[B_HAMMER] - x[B_SUPP]);
+}
+
+double ode_sim_spring_energy(const OdeSim* s, const double x[3])
+{
+    if (s->springs_off)
+        return 0.0;
+    double d = x[B_SUPP] - x[B_HOUSING];
+    double e = 0.5 * s->p.k0 * d * d;
+    double c = ode_sim_compression(s, x);
+    if (c > 0 && !s->force_spring_dropped)
+        e += 0.5 * s->p.k1 * c * c;
+    return e;
+}
+
+/* the near callback: context through data (no file-scope state). Makes the contact joints of
+ * the two pairs the collide bits let through, in a fixed body order so the feedback reads
+ * as the force on the housing (bar) and on the hammer (anvil). */
+static void near_callback(void* data, dGeomID o1, dGeomID o2)
+{
+    OdeSim* s = data;
+    dContactGeom cg[ANVIL_CONTACTS_MAX];
+    if ((o1 == s->tube && o2 == s->bar) || (o1 == s->bar && o2 == s->tube)) {
+        int n = dCollide(s->tube, s->bar, BAR_CONTACTS_MAX, cg, sizeof cg[0]);
+        for (int i = 0; i < n && s->bar_count < BAR_CONTACTS_MAX; i++) {
+            dContact c;
+            memset(&c, 0, sizeof c);
+            c.geom = cg[i];
+            /* Coulomb friction of the housing on the bar: a friction pyramid with mu a
+             * coefficient of this contact's normal force (dContactApprox1) */
+            c.surface.mode = dContactApprox1 | dContactSoftCFM;
+            c.surface.mu = s->mu_now;
+            c.surface.soft_cfm = BAR_CFM;
+            dJointID j = dJointCreateContact(s->world, s->contact_group, &c);
+            dJointAttach(j, s->body[B_HOUSING], 0);
+            dJointSetFeedback(j, &s->bar_fb[s->bar_count]);
+            s->bar_joint[s->bar_count++] = j;
+            s->bar_depth = fmax(s->bar_depth, cg[i].depth);
+            s->contacts++;
+        }
+        return;
+    }
+    if ((o1 == s->hammer_geom && o2 == s->anvil) || (o1 == s->anvil && o2 == s->hammer_geom)) {
+        int n = dCollide(s->hammer_geom, s->anvil, ANVIL_CONTACTS_MAX, cg, sizeof cg[0]);
+        if (n <= 0)
+            return;
+        /* coaxial flat faces give a ring of 8 points; the slider already locks every other
+         * degree of freedom, so one contact on the axis with the deepest overlap is the same
+         * constraint without 7 redundant rows (those need CFM, and CFM costs energy) */
+        dContact c;
+        memset(&c, 0, sizeof c);
+        c.geom = cg[0];
+        c.geom.depth = 0;
+        double pos[3] = {0, 0, 0};
+        for (int i = 0; i < n; i++) {
+            for (int k = 0; k < 3; k++)
+                pos[k] += cg[i].pos[k] / n;
+            c.geom.depth = fmax(c.geom.depth, cg[i].depth);
+        }
+        for (int k = 0; k < 3; k++)
+            c.geom.pos[k] = pos[k];
+        c.geom.g1 = s->hammer_geom;
+        c.geom.g2 = s->anvil;
+        /* seed eq. (4) with restitution e: bounce e of the normal approach speed, no friction
+         * on the face (mu = 0 makes no friction rows) */
+        c.surface.mode = dContactBounce;
+        c.surface.mu = 0;
+        c.surface.bounce = s->p.e;
+        c.surface.bounce_vel = 0;
+        dJointID j = dJointCreateContact(s->world, s->contact_group, &c);
+        dJointAttach(j, s->body[B_HAMMER], s->body[B_HOUSING]);
+        dJointSetFeedback(j, &s->anvil_fb);
+        s->anvil_joint = j;
+        s->anvil_depth = c.geom.depth;
+        s->contacts++;
+    }
+}
+
+/* the gap between the hammer's front face and the anvil's rear face along the bar, m */
+static double anvil_gap(const OdeSim* s)
+{
+    const MoleGeometry* g = &s->geo;
+    double anvil_rear = dBodyGetPosition(s->body[B_HOUSING])[0] + 0.5 * g->housing_length -
+                        g->anvil_thickness;
+    double hammer_front = dBodyGetPosition(s->body[B_HAMMER])[0] + 0.5 * g->hammer_length;
+    return anvil_rear - hammer_front;
+}
+
+/* the springs as explicit forces (dBodyAddForce), scaled by `kick` (see ode_sim_step).
+ * Why not joint stops (a slider's stop ERP/CFM emulating k): ODE turns a stop spring into
+ * an implicit (backward Euler) row, which damps the oscillation at first order in dt,
+ * measured 11% energy lost over 10 periods at dt = 1e-5 (design.md 6). An explicit force
+ * in dWorldStep's symplectic Euler keeps the energy bounded and, with the half kick, is the
+ * second-order leapfrog (tests/sim: the period and the convergence order). */
+static void apply_springs(OdeSim* s, const double x[3], double kick)
+{
+    if (s->springs_off)
+        return;
+    const MoleParams* p = &s->p;
+    const dReal* ax = dBodyGetRotation(s->body[B_HOUSING]); /* column 0: the housing's x */
+    double axis[3] = {ax[0], ax[4], ax[8]};
+    /* brake spring, seed eq. (1) M0 and M2 rows: k0 (x0 - x2), two-sided */
+    double fb = p->k0 * (x[B_SUPP] - x[B_HOUSING]) * kick;
+    /* force spring, eq. (1) M0 and M1 rows: k1 (c - (x1 - x0)) while compressed */
+    double c = ode_sim_compression(s, x);
+    double ff = (c > 0 && !s->force_spring_dropped) ? p->k1 * c * kick : 0.0;
+    double on[3] = {-fb - ff, ff, fb}; /* suppressor, hammer, housing */
+    for (int i = 0; i < 3; i++)
+        if (on[i] != 0)
+            dBodyAddForce(s->body[i], on[i] * axis[0], on[i] * axis[1], on[i] * axis[2]);
+}
+
+void ode_sim_step(OdeSim* s, double h, OdeStepInfo* info)
+{
+    const MoleParams* p = &s->p;
+    double x[3], u[3];
+    ode_sim_positions(s, x);
+    ode_sim_velocities(s, u);
+    memset(info, 0, sizeof *info);
+
+    /* static friction while the housing holds still, kinetic while it slides */
+    bool stuck = fabs(u[B_HOUSING]) < SIM_V_STUCK;
+    double mu = stuck ? p->mu_s : p->mu;
+    s->mu_now = mu;
+    if (s->motor)
+        dJointSetLMotorParam(s->motor, dParamFMax, mu * mole_resistance_at(p, x[B_HOUSING]));
+
+    /* collision pass */
+    s->bar_count = 0;
+    s->bar_depth = 0;
+    s->anvil_joint = NULL;
+    s->anvil_depth = 0;
+    dSpaceCollide(s->space, s, near_callback);
+
+    /* land on the impact: when the hammer would pass the anvil's face within this step,
+     * shorten the step so it ends at a touch (SIM_LAND_DEPTH of overlap); the next step
+     * then exchanges momentum at the right instant instead of up to one step late, which
+     * would shift the whole phase 3 by O(dt). The hammer flies free (its spring is
+     * released), so its closing speed over the step is known. */
+    if (!s->naive && !s->hammer_out && !s->anvil_joint) {
+        double gap = anvil_gap(s);
+        double w = u[B_HAMMER] - u[B_HOUSING];
+        double c = ode_sim_compression(s, x);
+        if (c > 0 && !s->force_spring_dropped && !s->springs_off)
+            w += h * p->k1 * c / p->M1;
+        if (w > 0 && gap + SIM_LAND_DEPTH < h * w) {
+            h = fmax((gap + SIM_LAND_DEPTH) / w, 1e-9);
+            s->short_steps++;
+        }
+    }
+
+    /* leapfrog weight: dWorldStep kicks v by h F / m, then drifts x by h v. Read with v at
+     * the half steps this is Stoermer-Verlet if the kick is (h_prev + h)/2 F / m, which
+     * makes the first kick a half kick (h_prev = 0, from v = 0 at release) and keeps second
+     * order across the shortened steps. Constraint forces (contacts, friction, motor) act
+     * on velocities and are left to the LCP. */
+    double kick = s->naive ? 1.0 : 0.5 * (s->h_prev + h) / h;
+    apply_springs(s, x, kick);
+    if (s->ext_accel != 0) {
+        double mass[3] = {p->M0, p->M1, p->M2};
+        for (int i = 0; i < 3; i++)
+            dBodyAddForce(s->body[i], mass[i] * s->ext_accel * kick, 0, 0);
+    }
+
+    dWorldStep(s->world, h);
+
+    /* the step's budget from the constraint feedback (forces of the step, times h) */
+    double x2_before = x[B_HOUSING];
+    double x2_after = dBodyGetPosition(s->body[B_HOUSING])[0] - s->x_start[B_HOUSING];
+    double fx = 0;
+    for (int i = 0; i < s->bar_count; i++)
+        fx += s->bar_fb[i].f1[0];
+    if (s->motor)
+        fx += s->motor_fb.f1[0];
+    info->h = h;
+    info->friction_work = fx * (x2_after - x2_before);
+    info->bar_depth = s->bar_depth;
+    if (s->anvil_joint) {
+        info->anvil_contact = true;
+        info->anvil_depth = s->anvil_depth;
+        info->anvil_impulse = s->anvil_fb.f2[0] * h;
+    }
+    dJointGroupEmpty(s->contact_group);
+    s->t += h;
+    s->h_prev = h;
+}

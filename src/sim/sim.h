@@ -1,0 +1,72 @@
+/* sim: the contact-detailed engine. One stroke of the seed paper's penetrator simulated as
+ * rigid bodies in the Open Dynamics Engine (libode 0.16, double precision): the housing lies
+ * on a static bar under gravity with Coulomb contacts, suppressor and hammer ride on slider
+ * joints inside it, the hammer strikes the anvil through the collision pipeline. This module
+ * is the only one that includes ODE headers (design.md 3).
+ *
+ * Conventions as in model.h: x forward (penetration direction) along the bar, the state of
+ * each body is its displacement from its position at release; SI units. */
+#ifndef MOLE_SIM_H
+#define MOLE_SIM_H
+
+#include <stdio.h>
+
+#include "model/model.h"
+
+/* the default step: the largest that keeps |dS| < 1% |S| + 0.01 mm against the exact engine
+ * on the named scenes and on the random groups of Table 2's ranges (README "ODE engine") */
+#define MOLE_ODE_DEFAULT_DT 5e-5 /* s */
+
+/* runs one stroke (MoleEngineFn shape). opt may be NULL; opt->dt overrides the step,
+ * opt->traj (not owned) receives the standard columns plus the extra ones named
+ * anvil_impulse_N_s, kinetic_J, spring_J, friction_work_J, energy_balance_J.
+ * Returns MOLE_OK when the stroke ended by its rule (p->stop: paper or rest), MOLE_ERR_LIMIT
+ * at t_max, MOLE_ERR_DIVERGED on NaN, energy growth or deep penetration (err names the time,
+ * the step and the reason), MOLE_ERR_INVALID when the layout does not fit the tube. */
+MoleStatus mole_ode_run(const MoleParams* p, const MoleRunOptions* opt, MoleStroke* out,
+                        MoleError* err);
+
+/* how one stroke was computed (diagnostics for bench and tests) */
+typedef struct MoleOdeStats {
+    long steps;            /* dWorldStep calls */
+    long short_steps;      /* steps shortened to land on an impact */
+    long contacts;         /* contact joints created */
+    long ccd_calls;        /* libccd MPR calls made by ODE's colliders during the stroke */
+    double max_depth;      /* m, deepest contact seen (anvil or bar) */
+    double energy_growth;  /* J, largest excess of the energy budget over its start value */
+    double e0;             /* J, mechanical energy at release (force-spring preload) */
+} MoleOdeStats;
+
+/* engine variants: the tuned engine (default) and the naive baseline of bench */
+typedef struct MoleOdeConfig {
+    double dt;  /* s, nominal step; 0 = MOLE_ODE_DEFAULT_DT */
+    bool naive; /* fixed step, forces at full weight from the first step, no step landing on
+                   impacts: the plain dWorldStep loop the speed goal is measured against */
+} MoleOdeConfig;
+
+/* mole_ode_run with a configuration and statistics (stats may be NULL) */
+MoleStatus mole_ode_run_config(const MoleParams* p, const MoleRunOptions* opt,
+                               const MoleOdeConfig* cfg, MoleStroke* out, MoleOdeStats* stats,
+                               MoleError* err);
+
+/* ---- collider probe ---------------------------------------------------------------------- */
+
+/* which of ODE's colliders run for a pair of geom classes, and whether they go through
+ * libccd, found by colliding overlapping geoms at start-up (dGetConfiguration does not say).
+ * A collider "goes through libccd" when the collision made calls into libccd's MPR. */
+typedef struct MoleColliderProbe {
+    const char* pair;  /* e.g. "cylinder-cylinder (coaxial)", static string */
+    const char* use;   /* where molesim uses the pair, or "-" */
+    int contacts;      /* contact points returned for the overlapping pair (0: no collider) */
+    long ccd_calls;    /* libccd MPR calls made by that one collision */
+} MoleColliderProbe;
+
+#define MOLE_PROBE_MAX 8
+
+/* fills up to max entries, returns the count. Safe to call any time (its own geoms). */
+int mole_ode_probe_colliders(MoleColliderProbe* out, int max);
+
+/* prints the probe as a Markdown table (for the README and `molesim bench`) */
+void mole_ode_probe_print(FILE* f);
+
+#endif

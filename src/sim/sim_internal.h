@@ -1,0 +1,93 @@
+/* sim internals: the ODE scene of one stroke and its single step, shared by the stroke driver
+ * (run.c) and the physics tests, which drive single components on purpose. */
+#ifndef MOLE_SIM_INTERNAL_H
+#define MOLE_SIM_INTERNAL_H
+
+#include <ode/ode.h>
+
+#include "sim.h"
+
+/* body indices, in the order of the state vector y = x0 x1 x2 v0 v1 v2 */
+enum { B_SUPP = 0, B_HAMMER = 1, B_HOUSING = 2 };
+
+#define BAR_CONTACTS_MAX 4   /* a lying cylinder on a box: ODE returns 2 (one per end) */
+#define ANVIL_CONTACTS_MAX 8 /* coaxial faces: ODE returns a ring of 8 */
+
+/* surface layer and push-out cap (design.md 6: without them resting contacts launch bodies) */
+#define SIM_SURFACE_LAYER 1e-6 /* m */
+#define SIM_MAX_CORRECT_VEL 1e-3 /* m/s */
+/* the step that lands on an impact aims at this overlap, inside the surface layer so ERP
+ * does not push the bodies apart (that would add energy) */
+#define SIM_LAND_DEPTH 2e-7 /* m */
+/* below this speed (m/s) the housing counts as stuck: the stick rows leave ~1e-9 m/s */
+#define SIM_V_STUCK 1e-6
+
+/* what one step saw, for the driver's event logic */
+typedef struct OdeStepInfo {
+    double h;              /* s, the step taken */
+    bool anvil_contact;    /* hammer and anvil overlapped at the start of the step */
+    double anvil_depth;    /* m, their overlap then */
+    double anvil_impulse;  /* N s, impulse of the anvil contact on the housing along +x */
+    double friction_work;  /* J, work done on the housing by bar friction and regolith (<= 0) */
+    double bar_depth;      /* m, deepest housing-bar contact */
+} OdeStepInfo;
+
+typedef struct OdeSim {
+    MoleParams p;
+    MoleGeometry geo;
+    bool naive;
+    dWorldID world;
+    dSpaceID space;
+    dJointGroupID contact_group;
+    dThreadingImplementationID threading;
+    dBodyID body[3];
+    dGeomID bar, tube, anvil, plug, supp_geom, hammer_geom;
+    dJointID slider[2]; /* suppressor and hammer on the housing's axis */
+    dJointID motor;     /* regolith: world linear motor on the housing, NULL when N = 0 */
+    /* contact joints made by the near callback in this step, with their force feedback */
+    int bar_count;
+    dJointID bar_joint[BAR_CONTACTS_MAX];
+    dJointFeedback bar_fb[BAR_CONTACTS_MAX];
+    double bar_depth;
+    dJointID anvil_joint;
+    dJointFeedback anvil_fb;
+    dJointFeedback motor_fb;
+    double anvil_depth;
+    double mu_now;       /* friction coefficient of the bar contacts in this step */
+    /* state kept between steps */
+    double x_start[3];   /* m, world x of each body at release */
+    double rel_start[2]; /* m, axis offset of suppressor and hammer from the housing at release */
+    double t;            /* s */
+    double h_prev;       /* s, previous step (0 before the first: the half kick) */
+    bool force_spring_dropped; /* paper rule: dropped at its free length, never re-engages */
+    bool hammer_out;     /* paper rule after the impact (seed eq. 5): no more anvil contact */
+    double ext_accel;    /* m/s^2 along +x on every body: test hook for friction tests */
+    bool springs_off;    /* test hook: no spring forces at all */
+    long contacts;
+    long short_steps;
+} OdeSim;
+
+/* builds the scene of p at release (housing on the bar, springs at their release lengths);
+ * MOLE_ERR_INVALID when the layout does not fit the tube. The caller deinits. */
+MoleStatus ode_sim_init(OdeSim* s, const MoleParams* p, bool naive, MoleError* err);
+void ode_sim_deinit(OdeSim* s);
+
+/* one step of nominal length h: collision pass, the step landing on an impact (unless
+ * naive), spring forces, regolith, dWorldStep */
+void ode_sim_step(OdeSim* s, double h, OdeStepInfo* info);
+
+/* displacements from release along the bar (m) and the bodies' current velocities (m/s).
+ * dWorldStep is symplectic Euler: the velocity of a body is its mean over the last step. */
+void ode_sim_positions(const OdeSim* s, double x[3]);
+void ode_sim_velocities(const OdeSim* s, double u[3]);
+void ode_sim_set_velocity(OdeSim* s, int body, double v);
+
+/* spring energy (J) at displacements x: brake spring and force spring (if engaged) */
+double ode_sim_spring_energy(const OdeSim* s, const double x[3]);
+/* the force-spring compression c - (x1 - x0), m (negative: not engaged) */
+double ode_sim_compression(const OdeSim* s, const double x[3]);
+
+/* libccd calls made by this thread so far (the probe's counter) */
+long ode_ccd_calls(void);
+
+#endif
