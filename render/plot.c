@@ -1,0 +1,2 @@
+/* render: plots through PLplot (pngcairo) */
+#include "render.h"

@@ -1,0 +1,578 @@
+/* render: the OSMesa context, the multisampled framebuffer, the shaders and the draw.
+ *
+ * Mesa's OSMesa (llvmpipe) gives an OpenGL 4.5 core context with up to 4x MSAA. The default
+ * framebuffer of OSMesa is not multisampled, so the frame is drawn into a multisampled FBO,
+ * resolved by a blit into a single-sampled FBO and read back with glReadPixels after
+ * glFinish (rows come bottom-up and are flipped). GL entry points are the ones libOSMesa
+ * exports (GL_GLEXT_PROTOTYPES); linking libGL as well would route them to a GLX dispatch
+ * that silently does nothing. */
+#define GL_GLEXT_PROTOTYPES 1
+#include <GL/osmesa.h>
+#include <GL/gl.h>
+#include <GL/glext.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "render_internal.h"
+
+#define DEFAULT_FONT "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf"
+#define DEFAULT_BOLD_FONT "/usr/share/fonts/truetype/dejavu/DejaVuSans-Bold.ttf"
+
+struct MoleRenderer {
+    OSMesaContext ctx;
+    unsigned char dummy[16 * 16 * 4]; /* OSMesa's own framebuffer, unused: we draw to FBOs */
+    int w, h, samples;
+    GLuint fbo_ms, rb_color_ms, rb_depth_ms; /* multisampled target */
+    GLuint fbo_resolved, rb_resolved;       /* single-sampled, read back */
+    GLuint prog3d, prog2d;
+    GLint u3_vp, u3_light, u3_view, u2_size, u2_atlas;
+    GLuint vao3d, vbo3d, vao2d, vbo2d;
+    GLuint atlas_tex;
+    Atlas* atlas;
+    FloatBuf opaque, translucent, overlay; /* tessellated vertices, reused across frames */
+    uint8_t* readback;                      /* w * h * 4, bottom-up from GL */
+    char info[256];
+};
+
+static const char* VS3D =
+    "#version 330 core\n"
+    "layout(location = 0) in vec3 a_pos;\n"
+    "layout(location = 1) in vec3 a_nrm;\n"
+    "layout(location = 2) in vec4 a_col;\n"
+    "uniform mat4 u_vp;\n"
+    "out vec3 v_nrm;\n"
+    "out vec4 v_col;\n"
+    "void main() { gl_Position = u_vp * vec4(a_pos, 1.0); v_nrm = a_nrm; v_col = a_col; }\n";
+
+/* two-sided Blinn-Phong with a hemisphere ambient: the normal is turned towards the viewer
+ * so the inside of a cut-away tube is lit like its outside, whatever the winding */
+static const char* FS3D =
+    "#version 330 core\n"
+    "in vec3 v_nrm;\n"
+    "in vec4 v_col;\n"
+    "uniform vec3 u_light;\n"
+    "uniform vec3 u_view;\n"
+    "out vec4 o_col;\n"
+    "void main() {\n"
+    "  vec3 n = normalize(v_nrm);\n"
+    "  if (dot(n, u_view) < 0.0) n = -n;\n"
+    "  float diff = max(dot(n, u_light), 0.0);\n"
+    "  vec3 h = normalize(u_light + u_view);\n"
+    "  float spec = pow(max(dot(n, h), 0.0), 48.0);\n"
+    "  float hemi = 0.5 + 0.5 * n.y;\n"
+    "  vec3 c = v_col.rgb * (0.22 + 0.18 * hemi + 0.62 * diff) + vec3(0.30) * spec;\n"
+    "  o_col = vec4(min(c, vec3(1.0)), v_col.a);\n"
+    "}\n";
+
+static const char* VS2D =
+    "#version 330 core\n"
+    "layout(location = 0) in vec2 a_pos;\n"
+    "layout(location = 1) in vec2 a_uv;\n"
+    "layout(location = 2) in vec4 a_col;\n"
+    "uniform vec2 u_size;\n"
+    "out vec2 v_uv;\n"
+    "out vec4 v_col;\n"
+    "void main() {\n"
+    "  gl_Position = vec4(a_pos.x / u_size.x * 2.0 - 1.0, 1.0 - a_pos.y / u_size.y * 2.0, 0.0, "
+    "1.0);\n"
+    "  v_uv = a_uv; v_col = a_col;\n"
+    "}\n";
+
+/* uv < 0 marks solid quads, so rectangles, lines and glyphs share one draw in order */
+static const char* FS2D =
+    "#version 330 core\n"
+    "in vec2 v_uv;\n"
+    "in vec4 v_col;\n"
+    "uniform sampler2D u_atlas;\n"
+    "out vec4 o_col;\n"
+    "void main() {\n"
+    "  float cover = v_uv.x < 0.0 ? 1.0 : texture(u_atlas, v_uv).r;\n"
+    "  o_col = vec4(v_col.rgb, v_col.a * cover);\n"
+    "}\n";
+
+static GLuint compile(GLenum kind, const char* src, MoleError* err)
+{
+    GLuint s = glCreateShader(kind);
+    glShaderSource(s, 1, &src, NULL);
+    glCompileShader(s);
+    GLint ok = 0;
+    glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
+    if (!ok) {
+        char log[400];
+        glGetShaderInfoLog(s, sizeof log, NULL, log);
+        mole_error(err, MOLE_ERR_UNSUPPORTED, "shader does not compile: %s", log);
+        glDeleteShader(s);
+        return 0;
+    }
+    return s;
+}
+
+static GLuint link(const char* vs, const char* fs, MoleError* err)
+{
+    GLuint v = compile(GL_VERTEX_SHADER, vs, err);
+    GLuint f = v ? compile(GL_FRAGMENT_SHADER, fs, err) : 0;
+    if (!f) {
+        glDeleteShader(v);
+        return 0;
+    }
+    GLuint p = glCreateProgram();
+    glAttachShader(p, v);
+    glAttachShader(p, f);
+    glLinkProgram(p);
+    glDeleteShader(v);
+    glDeleteShader(f);
+    GLint ok = 0;
+    glGetProgramiv(p, GL_LINK_STATUS, &ok);
+    if (!ok) {
+        char log[400];
+        glGetProgramInfoLog(p, sizeof log, NULL, log);
+        mole_error(err, MOLE_ERR_UNSUPPORTED, "shaders do not link: %s", log);
+        glDeleteProgram(p);
+        return 0;
+    }
+    return p;
+}
+
+/* a VAO over one dynamic VBO with float attributes of the given sizes */
+static void make_vao(GLuint* vao, GLuint* vbo, const int* sizes, int count)
+{
+    glGenVertexArrays(1, vao);
+    glGenBuffers(1, vbo);
+    glBindVertexArray(*vao);
+    glBindBuffer(GL_ARRAY_BUFFER, *vbo);
+    int stride = 0;
+    for (int i = 0; i < count; i++)
+        stride += sizes[i];
+    int offset = 0;
+    for (int i = 0; i < count; i++) {
+        glEnableVertexAttribArray((GLuint)i);
+        glVertexAttribPointer((GLuint)i, sizes[i], GL_FLOAT, GL_FALSE,
+                              stride * (int)sizeof(float),
+                              (const void*)(size_t)(offset * (int)sizeof(float)));
+        offset += sizes[i];
+    }
+    glBindVertexArray(0);
+}
+
+static bool make_targets(MoleRenderer* r, MoleError* err)
+{
+    glGenRenderbuffers(1, &r->rb_color_ms);
+    glBindRenderbuffer(GL_RENDERBUFFER, r->rb_color_ms);
+    glRenderbufferStorageMultisample(GL_RENDERBUFFER, r->samples, GL_RGBA8, r->w, r->h);
+    glGenRenderbuffers(1, &r->rb_depth_ms);
+    glBindRenderbuffer(GL_RENDERBUFFER, r->rb_depth_ms);
+    glRenderbufferStorageMultisample(GL_RENDERBUFFER, r->samples, GL_DEPTH_COMPONENT24, r->w,
+                                     r->h);
+    glGenFramebuffers(1, &r->fbo_ms);
+    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_ms);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER,
+                              r->rb_color_ms);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER,
+                              r->rb_depth_ms);
+    GLenum ms = glCheckFramebufferStatus(GL_FRAMEBUFFER);
+    glGenRenderbuffers(1, &r->rb_resolved);
+    glBindRenderbuffer(GL_RENDERBUFFER, r->rb_resolved);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, r->w, r->h);
+    glGenFramebuffers(1, &r->fbo_resolved);
+    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_resolved);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER,
+                              r->rb_resolved);
+    GLenum rs = glCheckFramebufferStatus(GL_FRAMEBUFFER);
+    if (ms != GL_FRAMEBUFFER_COMPLETE || rs != GL_FRAMEBUFFER_COMPLETE) {
+        mole_error(err, MOLE_ERR_UNSUPPORTED,
+                   "OpenGL framebuffer %dx%d with %d samples is incomplete (0x%x, 0x%x)", r->w,
+                   r->h, r->samples, ms, rs);
+        return false;
+    }
+    return true;
+}
+
+MoleRendererDef mole_renderer_default(void)
+{
+    MoleRendererDef d = {.width = 1280, .height = 720, .samples = 4, .font_path = NULL,
+                         .bold_font_path = NULL};
+    return d;
+}
+
+MoleRenderer* mole_renderer_create(const MoleRendererDef* def, MoleError* err)
+{
+    if (def->width < 16 || def->width > 8192 || def->height < 16 || def->height > 8192) {
+        mole_error(err, MOLE_ERR_INVALID, "image size %dx%d: each side must be 16 to 8192 px",
+                   def->width, def->height);
+        return NULL;
+    }
+    MoleRenderer* r = calloc(1, sizeof *r);
+    if (!r) {
+        mole_error(err, MOLE_ERR_IO, "out of memory for the renderer");
+        return NULL;
+    }
+    r->w = def->width, r->h = def->height;
+    r->readback = malloc((size_t)r->w * (size_t)r->h * 4);
+    r->atlas = r->readback ? atlas_create(def->font_path ? def->font_path : DEFAULT_FONT,
+                                          def->bold_font_path ? def->bold_font_path
+                                                              : DEFAULT_BOLD_FONT,
+                                          err)
+                           : NULL;
+    if (!r->atlas) {
+        if (!r->readback)
+            mole_error(err, MOLE_ERR_IO, "out of memory for a %dx%d image", r->w, r->h);
+        mole_renderer_destroy(r);
+        return NULL;
+    }
+    /* a core profile context: asking for 3.3 gets the highest version Mesa has (4.5) */
+    const int attribs[] = {OSMESA_FORMAT,
+                           OSMESA_RGBA,
+                           OSMESA_DEPTH_BITS,
+                           0,
+                           OSMESA_PROFILE,
+                           OSMESA_CORE_PROFILE,
+                           OSMESA_CONTEXT_MAJOR_VERSION,
+                           3,
+                           OSMESA_CONTEXT_MINOR_VERSION,
+                           3,
+                           0};
+    r->ctx = OSMesaCreateContextAttribs(attribs, NULL);
+    if (!r->ctx || !OSMesaMakeCurrent(r->ctx, r->dummy, GL_UNSIGNED_BYTE, 16, 16)) {
+        mole_error(err, MOLE_ERR_UNSUPPORTED,
+                   "OSMesa gives no OpenGL 3.3 core context (install libosmesa6, Mesa >= 20)");
+        mole_renderer_destroy(r);
+        return NULL;
+    }
+    snprintf(r->info, sizeof r->info, "OpenGL %s, %s", (const char*)glGetString(GL_VERSION),
+             (const char*)glGetString(GL_RENDERER));
+    /* MSAA: as many samples as asked, no more than the driver's limit (llvmpipe: 4) */
+    GLint max_samples = 0;
+    glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
+    r->samples = def->samples < 0 ? 0 : def->samples;
+    if (r->samples > max_samples)
+        r->samples = max_samples;
+    if (!make_targets(r, err)) {
+        mole_renderer_destroy(r);
+        return NULL;
+    }
+    r->prog3d = link(VS3D, FS3D, err);
+    r->prog2d = r->prog3d ? link(VS2D, FS2D, err) : 0;
+    if (!r->prog2d) {
+        mole_renderer_destroy(r);
+        return NULL;
+    }
+    r->u3_vp = glGetUniformLocation(r->prog3d, "u_vp");
+    r->u3_light = glGetUniformLocation(r->prog3d, "u_light");
+    r->u3_view = glGetUniformLocation(r->prog3d, "u_view");
+    r->u2_size = glGetUniformLocation(r->prog2d, "u_size");
+    r->u2_atlas = glGetUniformLocation(r->prog2d, "u_atlas");
+    make_vao(&r->vao3d, &r->vbo3d, (const int[]){3, 3, 4}, 3);
+    make_vao(&r->vao2d, &r->vbo2d, (const int[]){2, 2, 4}, 3);
+    glGenTextures(1, &r->atlas_tex);
+    glBindTexture(GL_TEXTURE_2D, r->atlas_tex);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_R8, ATLAS_SIZE, ATLAS_SIZE, 0, GL_RED, GL_UNSIGNED_BYTE,
+                 NULL);
+    /* glyphs are drawn at their raster size on whole pixels: nearest keeps them crisp */
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    GLenum e = glGetError();
+    if (e != GL_NO_ERROR) {
+        mole_error(err, MOLE_ERR_UNSUPPORTED, "OpenGL setup failed (error 0x%x)", e);
+        mole_renderer_destroy(r);
+        return NULL;
+    }
+    return r;
+}
+
+void mole_renderer_destroy(MoleRenderer* r)
+{
+    if (!r)
+        return;
+    if (r->ctx) {
+        /* GL objects go with the context; make it current so deletion reaches it */
+        OSMesaMakeCurrent(r->ctx, r->dummy, GL_UNSIGNED_BYTE, 16, 16);
+        glDeleteTextures(1, &r->atlas_tex);
+        glDeleteBuffers(1, &r->vbo3d), glDeleteBuffers(1, &r->vbo2d);
+        glDeleteVertexArrays(1, &r->vao3d), glDeleteVertexArrays(1, &r->vao2d);
+        glDeleteProgram(r->prog3d), glDeleteProgram(r->prog2d);
+        glDeleteFramebuffers(1, &r->fbo_ms), glDeleteFramebuffers(1, &r->fbo_resolved);
+        glDeleteRenderbuffers(1, &r->rb_color_ms), glDeleteRenderbuffers(1, &r->rb_depth_ms);
+        glDeleteRenderbuffers(1, &r->rb_resolved);
+        OSMesaDestroyContext(r->ctx);
+    }
+    atlas_destroy(r->atlas);
+    floatbuf_free(&r->opaque), floatbuf_free(&r->translucent), floatbuf_free(&r->overlay);
+    free(r->readback);
+    free(r);
+}
+
+int mole_renderer_width(const MoleRenderer* r)
+{
+    return r->w;
+}
+int mole_renderer_height(const MoleRenderer* r)
+{
+    return r->h;
+}
+int mole_renderer_samples(const MoleRenderer* r)
+{
+    return r->samples;
+}
+const char* mole_renderer_gl_info(const MoleRenderer* r)
+{
+    return r->info;
+}
+
+/* ---- camera ------------------------------------------------------------------------------- */
+
+/* depth range of the orthographic view, m either side of the centre */
+#define DEPTH_RANGE 2.0
+
+/* the view-projection matrix, column-major: camera right = +x, up = (0, cos e, -sin e),
+ * towards the viewer d = (0, sin e, cos e) */
+static void view_projection(const MoleRenderCamera* c, int w, int h, float m[16])
+{
+    double vw = c->view_width, vh = c->view_width * h / w;
+    double ce = cos(c->elevation), se = sin(c->elevation);
+    const double* k = c->center;
+    double rows[4][4] = {
+        {2.0 / vw, 0, 0, -2.0 * k[0] / vw},
+        {0, 2.0 * ce / vh, -2.0 * se / vh, -2.0 * (k[1] * ce - k[2] * se) / vh},
+        {0, -se / DEPTH_RANGE, -ce / DEPTH_RANGE, (k[1] * se + k[2] * ce) / DEPTH_RANGE},
+        {0, 0, 0, 1},
+    };
+    for (int col = 0; col < 4; col++)
+        for (int row = 0; row < 4; row++)
+            m[col * 4 + row] = (float)rows[row][col];
+}
+
+void mole_render_project(const MoleRenderCamera* c, int w, int h, const double p[3],
+                         double px[2])
+{
+    double vw = c->view_width, vh = c->view_width * h / w;
+    double ce = cos(c->elevation), se = sin(c->elevation);
+    double x = p[0] - c->center[0], y = p[1] - c->center[1], z = p[2] - c->center[2];
+    double xn = 2.0 * x / vw, yn = 2.0 * (y * ce - z * se) / vh;
+    px[0] = 0.5 * (xn + 1.0) * w;
+    px[1] = 0.5 * (1.0 - yn) * h;
+}
+
+/* ---- overlay tessellation ----------------------------------------------------------------- */
+
+static void vert2(FloatBuf* b, double x, double y, float u, float v, MoleRgba c)
+{
+    float* f = b->data + b->count;
+    f[0] = (float)x, f[1] = (float)y, f[2] = u, f[3] = v;
+    f[4] = c.r, f[5] = c.g, f[6] = c.b, f[7] = c.a;
+    b->count += VERT2D_FLOATS;
+}
+
+static bool quad2(FloatBuf* b, const double x[4], const double y[4], const float uv[8],
+                  MoleRgba c)
+{
+    if (!floatbuf_reserve(b, 6 * VERT2D_FLOATS))
+        return false;
+    static const int order[6] = {0, 1, 2, 0, 2, 3};
+    for (int i = 0; i < 6; i++) {
+        int k = order[i];
+        vert2(b, x[k], y[k], uv ? uv[2 * k] : -1.0f, uv ? uv[2 * k + 1] : -1.0f, c);
+    }
+    return true;
+}
+
+static bool rect2(FloatBuf* b, double x, double y, double w, double h, MoleRgba c)
+{
+    double xs[4] = {x, x + w, x + w, x}, ys[4] = {y, y, y + h, y + h};
+    return quad2(b, xs, ys, NULL, c);
+}
+
+static bool line2(FloatBuf* b, const MoleRenderLine* l)
+{
+    double dx = l->x1 - l->x0, dy = l->y1 - l->y0, n = sqrt(dx * dx + dy * dy);
+    if (!(n > 0))
+        return true;
+    double hx = -dy / n * 0.5 * l->width, hy = dx / n * 0.5 * l->width;
+    double xs[4] = {l->x0 + hx, l->x1 + hx, l->x1 - hx, l->x0 - hx};
+    double ys[4] = {l->y0 + hy, l->y1 + hy, l->y1 - hy, l->y0 - hy};
+    return quad2(b, xs, ys, NULL, l->color);
+}
+
+static const GlyphSet* text_set(MoleRenderer* r, double size, bool bold)
+{
+    int px = (int)lround(size);
+    if (px < 6)
+        px = 6;
+    if (px > 200)
+        px = 200;
+    return atlas_set(r->atlas, px, bold);
+}
+
+static double set_width(const GlyphSet* set, const char* text)
+{
+    double w = 0;
+    for (const char* s = text; *s;) {
+        const Glyph* g = atlas_glyph(set, utf8_next(&s));
+        if (g)
+            w += g->advance;
+    }
+    return w;
+}
+
+double mole_render_text_width(MoleRenderer* r, const char* text, double size, bool bold)
+{
+    const GlyphSet* set = text_set(r, size, bold);
+    return set ? set_width(set, text) : 0.0;
+}
+
+static bool text2(MoleRenderer* r, FloatBuf* b, const MoleRenderText* t)
+{
+    const GlyphSet* set = text_set(r, t->size, t->bold);
+    if (!set)
+        return true; /* atlas full: the text is skipped rather than the frame failed */
+    double w = set_width(set, t->text);
+    double x = t->x - (t->anchor == MOLE_ANCHOR_CENTER ? 0.5 * w
+                       : t->anchor == MOLE_ANCHOR_RIGHT ? w : 0.0);
+    /* glyphs on whole pixels: the atlas holds them at raster size */
+    x = floor(x + 0.5);
+    double base = floor(t->y + 0.5);
+    if (t->box.a > 0) {
+        double pad = 0.3 * set->size;
+        if (!rect2(b, x - pad, base - set->ascent - 0.5 * pad, w + 2 * pad,
+                   set->ascent + set->size * 0.3 + pad, t->box))
+            return false;
+    }
+    for (const char* s = t->text; *s;) {
+        const Glyph* g = atlas_glyph(set, utf8_next(&s));
+        if (!g)
+            continue;
+        if (g->w > 0 && g->h > 0) {
+            double x0 = x + g->left, y0 = base - g->top;
+            double xs[4] = {x0, x0 + g->w, x0 + g->w, x0};
+            double ys[4] = {y0, y0, y0 + g->h, y0 + g->h};
+            float uv[8] = {g->u0, g->v0, g->u1, g->v0, g->u1, g->v1, g->u0, g->v1};
+            if (!quad2(b, xs, ys, uv, t->color))
+                return false;
+        }
+        x += g->advance;
+    }
+    return true;
+}
+
+/* ---- the frame ---------------------------------------------------------------------------- */
+
+static void upload_draw(GLuint vao, GLuint vbo, const FloatBuf* b, int floats_per_vertex)
+{
+    if (b->count == 0)
+        return;
+    glBindVertexArray(vao);
+    glBindBuffer(GL_ARRAY_BUFFER, vbo);
+    glBufferData(GL_ARRAY_BUFFER, (GLsizeiptr)(b->count * sizeof(float)), b->data,
+                 GL_STREAM_DRAW);
+    glDrawArrays(GL_TRIANGLES, 0, (GLsizei)(b->count / (size_t)floats_per_vertex));
+}
+
+MoleStatus mole_render_frame(MoleRenderer* r, const MoleRenderFrame* f, uint8_t* rgba,
+                             MoleError* err)
+{
+    if (!(f->camera.view_width > 0))
+        return mole_error(err, MOLE_ERR_INVALID, "camera view width must be positive (got %g)",
+                          f->camera.view_width);
+    OSMesaMakeCurrent(r->ctx, r->dummy, GL_UNSIGNED_BYTE, 16, 16);
+
+    /* tessellate: opaque and translucent shapes apart, the overlay in drawing order */
+    r->opaque.count = r->translucent.count = r->overlay.count = 0;
+    for (int i = 0; i < f->shape_count; i++) {
+        const MoleRenderShape* s = &f->shapes[i];
+        if (!mesh_shape(s->color.a < 1.0f ? &r->translucent : &r->opaque, s))
+            return mole_error(err, MOLE_ERR_IO, "out of memory tessellating the frame");
+    }
+    FloatBuf* o = &r->overlay;
+    bool ok = true;
+    for (int i = 0; ok && i < f->rect_count; i++)
+        ok = rect2(o, f->rects[i].x, f->rects[i].y, f->rects[i].w, f->rects[i].h,
+                   f->rects[i].color);
+    for (int i = 0; ok && i < f->line_count; i++)
+        ok = line2(o, &f->lines[i]);
+    for (int i = 0; ok && i < f->text_count; i++)
+        ok = text2(r, o, &f->texts[i]);
+    if (!ok)
+        return mole_error(err, MOLE_ERR_IO, "out of memory building the overlay");
+    const unsigned char* pixels;
+    int row0, row1;
+    if (atlas_dirty(r->atlas, &pixels, &row0, &row1)) {
+        glBindTexture(GL_TEXTURE_2D, r->atlas_tex);
+        glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+        glTexSubImage2D(GL_TEXTURE_2D, 0, 0, row0, ATLAS_SIZE, row1 - row0, GL_RED,
+                        GL_UNSIGNED_BYTE, pixels + (size_t)row0 * ATLAS_SIZE);
+    }
+
+    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_ms);
+    glViewport(0, 0, r->w, r->h);
+    glDisable(GL_CULL_FACE);
+    glEnable(GL_BLEND);
+    /* alpha accumulates to 1 so the image stays opaque under translucent items */
+    glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+    glClearColor(f->background_bottom.r, f->background_bottom.g, f->background_bottom.b, 1.0f);
+    glClearDepth(1.0);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+
+    /* background gradient through the overlay program, before any depth is written */
+    glDisable(GL_DEPTH_TEST);
+    glUseProgram(r->prog2d);
+    glUniform2f(r->u2_size, (float)r->w, (float)r->h);
+    glUniform1i(r->u2_atlas, 0);
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_2D, r->atlas_tex);
+    {
+        FloatBuf bg = {0};
+        float buf[6 * VERT2D_FLOATS];
+        bg.data = buf, bg.capacity = sizeof buf / sizeof buf[0];
+        double xs[4] = {0, r->w, r->w, 0}, ys[4] = {0, 0, r->h, r->h};
+        MoleRgba top = f->background_top, bot = f->background_bottom;
+        top.a = bot.a = 1.0f;
+        static const int order[6] = {0, 1, 2, 0, 2, 3};
+        for (int i = 0; i < 6; i++) {
+            int k = order[i];
+            vert2(&bg, xs[k], ys[k], -1.0f, -1.0f, k < 2 ? top : bot);
+        }
+        upload_draw(r->vao2d, r->vbo2d, &bg, VERT2D_FLOATS);
+    }
+
+    /* the 3-D scene: opaque shapes, then translucent ones without depth writes */
+    float vp[16];
+    view_projection(&f->camera, r->w, r->h, vp);
+    glUseProgram(r->prog3d);
+    glUniformMatrix4fv(r->u3_vp, 1, GL_FALSE, vp);
+    double lx = -0.35, ly = 0.75, lz = 0.56, ln = sqrt(lx * lx + ly * ly + lz * lz);
+    glUniform3f(r->u3_light, (float)(lx / ln), (float)(ly / ln), (float)(lz / ln));
+    glUniform3f(r->u3_view, 0.0f, (float)sin(f->camera.elevation),
+                (float)cos(f->camera.elevation));
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LEQUAL);
+    glDepthMask(GL_TRUE);
+    upload_draw(r->vao3d, r->vbo3d, &r->opaque, VERT3D_FLOATS);
+    glDepthMask(GL_FALSE);
+    upload_draw(r->vao3d, r->vbo3d, &r->translucent, VERT3D_FLOATS);
+    glDepthMask(GL_TRUE);
+
+    /* the overlay on top */
+    glDisable(GL_DEPTH_TEST);
+    glUseProgram(r->prog2d);
+    upload_draw(r->vao2d, r->vbo2d, o, VERT2D_FLOATS);
+
+    /* resolve the samples, wait for llvmpipe, read back and flip to top-row-first */
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, r->fbo_ms);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, r->fbo_resolved);
+    glBlitFramebuffer(0, 0, r->w, r->h, 0, 0, r->w, r->h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, r->fbo_resolved);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glFinish();
+    glReadPixels(0, 0, r->w, r->h, GL_RGBA, GL_UNSIGNED_BYTE, r->readback);
+    GLenum e = glGetError();
+    if (e != GL_NO_ERROR)
+        return mole_error(err, MOLE_ERR_IO, "OpenGL error 0x%x while drawing the frame", e);
+    size_t row = (size_t)r->w * 4;
+    for (int y = 0; y < r->h; y++)
+        memcpy(rgba + (size_t)y * row, r->readback + (size_t)(r->h - 1 - y) * row, row);
+    return MOLE_OK;
+}

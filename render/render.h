@@ -1,0 +1,165 @@
+/* render: offscreen pictures of a plain frame description, and the files made from them.
+ *
+ * The renderer sees shapes with poses and colours, 2-D overlay items and a camera; it knows
+ * nothing about moles, engines or ODE (design.md 3). It draws through an OSMesa OpenGL core
+ * context into a multisampled framebuffer (no display, no GPU, no X server), writes PNG
+ * through libpng and videos through an ffmpeg process fed raw RGBA frames by a pipe.
+ * This module is the only includer of GL.
+ *
+ * World units are metres. The camera is orthographic so lengths along x read exactly off a
+ * scale: world x maps linearly to image columns at any elevation. Images are RGBA8, the top
+ * row first, w * h * 4 bytes. */
+#ifndef MOLE_RENDER_H
+#define MOLE_RENDER_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "core/core.h"
+
+/* a colour, components 0..1; a < 1 is translucent (3-D: drawn after the opaque shapes) */
+typedef struct MoleRgba {
+    float r, g, b, a;
+} MoleRgba;
+
+/* ---- the frame description ---------------------------------------------------------------- */
+
+typedef enum MoleShapeKind {
+    MOLE_SHAPE_CYLINDER = 0, /* solid, capped: axis a -> b, radius */
+    MOLE_SHAPE_TUBE,         /* hollow: axis a -> b, radius outside, inner_radius bore */
+    MOLE_SHAPE_COIL,         /* helical spring: axis a -> b, coil radius, wire radius, turns */
+    MOLE_SHAPE_BOX,          /* axis-aligned box: a = lowest corner, b = highest corner */
+} MoleShapeKind;
+
+/* which half of a cylinder or tube to draw, split by the plane through the axis that faces
+ * the camera (the plane z = 0 for an axis in the x-y plane). The back half of a tube shows
+ * its inside with the cut faces of the wall; the front half, translucent, reads as glass. */
+enum {
+    MOLE_SHAPE_BACK_HALF = 1u << 0,  /* keep z <= 0: a cut-away */
+    MOLE_SHAPE_FRONT_HALF = 1u << 1, /* keep z >= 0 (no cut faces) */
+};
+
+typedef struct MoleRenderShape {
+    MoleShapeKind kind;
+    double a[3], b[3];   /* m: axis end points, or the box's corners */
+    double radius;       /* m: cylinder, tube outside, coil (to the wire's centre) */
+    double inner_radius; /* m: tube bore; coil: the wire's radius */
+    double turns;        /* coil: number of turns, > 0 */
+    unsigned flags;      /* MOLE_SHAPE_BACK_HALF or MOLE_SHAPE_FRONT_HALF, 0 = whole */
+    MoleRgba color;
+    MoleRgba cut_color;  /* colour of the cut faces of a BACK_HALF shape; a = 0: darker color */
+} MoleRenderShape;
+
+/* overlay items in pixels, origin at the top-left corner, y downwards; drawn in the order
+ * rects, lines, texts over the 3-D picture */
+typedef struct MoleRenderRect {
+    double x, y, w, h; /* px */
+    MoleRgba color;
+} MoleRenderRect;
+
+typedef struct MoleRenderLine {
+    double x0, y0, x1, y1; /* px */
+    double width;          /* px, > 0 */
+    MoleRgba color;
+} MoleRenderLine;
+
+typedef enum MoleTextAnchor {
+    MOLE_ANCHOR_LEFT = 0, /* x is where the text starts */
+    MOLE_ANCHOR_CENTER,   /* x is the text's middle */
+    MOLE_ANCHOR_RIGHT,    /* x is where it ends */
+} MoleTextAnchor;
+
+#define MOLE_TEXT_MAX 160
+
+typedef struct MoleRenderText {
+    double x, y;   /* px: the anchor point on the baseline */
+    double size;   /* px, the font's pixel size (em), 6..200 */
+    bool bold;
+    MoleTextAnchor anchor;
+    MoleRgba color;
+    MoleRgba box;  /* a padded box behind the text; a = 0 for none */
+    char text[MOLE_TEXT_MAX]; /* UTF-8; characters the font lacks show as '?' */
+} MoleRenderText;
+
+/* orthographic camera: looks at `center` along -z, raised by `elevation` so the tops of
+ * the cylinders show; world x stays parallel to the image rows */
+typedef struct MoleRenderCamera {
+    double center[3];  /* m, the world point at the middle of the image */
+    double view_width; /* m, world width the image spans, > 0 */
+    double elevation;  /* rad, 0 = side view, up to about 1 */
+} MoleRenderCamera;
+
+/* everything one frame shows; arrays are the caller's, read only during mole_render_frame */
+typedef struct MoleRenderFrame {
+    MoleRenderCamera camera;
+    MoleRgba background_top, background_bottom; /* a vertical gradient */
+    const MoleRenderShape* shapes;
+    int shape_count;
+    const MoleRenderRect* rects;
+    int rect_count;
+    const MoleRenderLine* lines;
+    int line_count;
+    const MoleRenderText* texts;
+    int text_count;
+} MoleRenderFrame;
+
+/* where world point p (m) lands in a w x h image: px[0] column, px[1] row from the top */
+void mole_render_project(const MoleRenderCamera* cam, int w, int h, const double p[3],
+                         double px[2]);
+
+/* ---- the renderer ------------------------------------------------------------------------- */
+
+typedef struct MoleRendererDef {
+    int width, height;     /* px, 16..8192 */
+    int samples;           /* MSAA samples wanted; clamped to what the driver offers, 0 = off */
+    const char* font_path; /* a TrueType font; NULL = DejaVu Sans from fonts-dejavu-core */
+    const char* bold_font_path; /* NULL = DejaVu Sans Bold */
+} MoleRendererDef;
+
+/* 1280 x 720, 4 samples, DejaVu Sans */
+MoleRendererDef mole_renderer_default(void);
+
+typedef struct MoleRenderer MoleRenderer;
+
+/* creates the OSMesa context, the framebuffers, shaders and fonts; NULL with err set when
+ * OSMesa cannot give an OpenGL >= 3.3 core context or a font is missing. One renderer is
+ * current on the calling thread; create and use it from one thread. */
+MoleRenderer* mole_renderer_create(const MoleRendererDef* def, MoleError* err);
+void mole_renderer_destroy(MoleRenderer* r); /* NULL is a no-op */
+
+int mole_renderer_width(const MoleRenderer* r);
+int mole_renderer_height(const MoleRenderer* r);
+int mole_renderer_samples(const MoleRenderer* r);       /* MSAA samples actually used */
+const char* mole_renderer_gl_info(const MoleRenderer* r); /* "4.5 (Core Profile) Mesa ..." */
+
+/* draws the frame into rgba (width * height * 4 bytes, the top row first, opaque) */
+MoleStatus mole_render_frame(MoleRenderer* r, const MoleRenderFrame* frame, uint8_t* rgba,
+                             MoleError* err);
+
+/* width in px of text at size px (for layout by the caller) */
+double mole_render_text_width(MoleRenderer* r, const char* text, double size, bool bold);
+
+/* ---- files -------------------------------------------------------------------------------- */
+
+/* writes an RGBA image (top row first) as an 8-bit RGBA PNG, atomically */
+MoleStatus mole_png_write(const char* path, const uint8_t* rgba, int w, int h, MoleError* err);
+
+/* reads any PNG as RGBA8, top row first; *rgba is malloc'd, the caller frees it */
+MoleStatus mole_png_read(const char* path, uint8_t** rgba, int* w, int* h, MoleError* err);
+
+/* a video written by an ffmpeg process, which reads raw RGBA frames from a pipe: .mp4 is
+ * H.264 (libx264, yuv420p, odd sizes padded by one pixel), .gif has a palette made for it.
+ * A missing ffmpeg is MOLE_ERR_UNSUPPORTED with a one-line message, found before anything
+ * is started. ffmpeg is looked up on PATH, or taken from the environment variable
+ * MOLE_FFMPEG. */
+typedef struct MoleVideo MoleVideo;
+
+MoleVideo* mole_video_open(const char* path, int w, int h, double fps, MoleError* err);
+MoleStatus mole_video_write(MoleVideo* v, const uint8_t* rgba, MoleError* err);
+/* waits for ffmpeg and reports its failure; destroys v (NULL is a no-op returning OK) */
+MoleStatus mole_video_close(MoleVideo* v, MoleError* err);
+
+/* the ffmpeg executable that would be used, or NULL when there is none */
+const char* mole_ffmpeg_path(char* buf, size_t size);
+
+#endif

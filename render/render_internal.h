@@ -1,0 +1,64 @@
+/* render internals: the vertex buffers the frame is tessellated into, and the glyph atlas */
+#ifndef MOLE_RENDER_INTERNAL_H
+#define MOLE_RENDER_INTERNAL_H
+
+#include <stddef.h>
+
+#include "render.h"
+
+/* a growable array of floats, reused frame after frame so a steady animation allocates
+ * nothing once the largest frame has been seen */
+typedef struct FloatBuf {
+    float* data;
+    size_t count, capacity; /* floats */
+} FloatBuf;
+
+bool floatbuf_reserve(FloatBuf* b, size_t more);
+void floatbuf_free(FloatBuf* b);
+
+/* 3-D vertices: position (m), normal, colour = 10 floats */
+#define VERT3D_FLOATS 10
+/* 2-D vertices: position (px), atlas uv (< 0: solid), colour = 8 floats */
+#define VERT2D_FLOATS 8
+
+/* tessellates one shape into triangles appended to out; false when out of memory */
+bool mesh_shape(FloatBuf* out, const MoleRenderShape* s);
+
+/* ---- glyph atlas (text.c) ---------------------------------------------------------------- */
+
+typedef struct Glyph {
+    unsigned code;      /* Unicode code point */
+    float advance;      /* px */
+    int left, top;      /* px, bitmap offset from the pen (top: above the baseline) */
+    int w, h;           /* px, bitmap size */
+    float u0, v0, u1, v1; /* atlas coordinates */
+} Glyph;
+
+#define ATLAS_SIZE 2048
+#define ATLAS_MAX_SETS 16
+
+/* the glyphs of one face at one pixel size */
+typedef struct GlyphSet {
+    int size;
+    bool bold;
+    int count;
+    Glyph* glyphs; /* sorted by code */
+    float ascent;  /* px */
+} GlyphSet;
+
+typedef struct Atlas Atlas;
+
+/* loads the faces; NULL with err set when a font file cannot be read */
+Atlas* atlas_create(const char* regular, const char* bold, MoleError* err);
+void atlas_destroy(Atlas* a);
+/* the set for a size (rasterised on first use into the atlas image); NULL if it is full */
+const GlyphSet* atlas_set(Atlas* a, int size, bool bold);
+const Glyph* atlas_glyph(const GlyphSet* set, unsigned code);
+/* the atlas image (ATLAS_SIZE^2, 8-bit coverage) and the rows changed since the last call,
+ * so the caller uploads only those; returns false when nothing changed */
+bool atlas_dirty(Atlas* a, const unsigned char** pixels, int* row0, int* row1);
+
+/* decodes one UTF-8 code point from *s and advances it; invalid bytes give '?' */
+unsigned utf8_next(const char** s);
+
+#endif
