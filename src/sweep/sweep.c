@@ -299,7 +299,9 @@ static MoleStatus run_forked(const SweepCtx* ctx, int jobs, SweepSink* sink, Mol
         fflush(sink->f);
     fflush(stdout);
     fflush(stderr);
-    for (int w = 0; w < jobs; w++) {
+    /* the parent is worker 0 itself: on J cores, J computing processes plus a parent that
+     * only copies rows would leave one core shared */
+    for (int w = 1; w < jobs; w++) {
         int p[2];
         if (pipe(p) != 0) {
             stop_workers(pid, fd, jobs);
@@ -314,7 +316,7 @@ static MoleStatus run_forked(const SweepCtx* ctx, int jobs, SweepSink* sink, Mol
         if (child == 0) {
             /* the child keeps only its own write end, so every pipe sees EOF when its one
              * writer ends */
-            for (int v = 0; v < w; v++)
+            for (int v = 1; v < w; v++)
                 close(fd[v]);
             close(p[0]);
             worker_main(ctx, w, jobs, p[1]);
@@ -327,9 +329,16 @@ static MoleStatus run_forked(const SweepCtx* ctx, int jobs, SweepSink* sink, Mol
     MoleStatus st = buf ? MOLE_OK : mole_error(err, MOLE_ERR_IO, "out of memory");
     /* rows in grid order: chunk c comes from worker c mod J; the pipes' capacity bounds how
      * far a worker runs ahead, so memory stays flat */
+    RowCache cache = {.valid = {false}};
     for (long c = 0; c < ctx->nchunks && st == MOLE_OK; c++) {
         int w = (int)(c % jobs);
         ChunkHead h;
+        if (w == 0) {
+            sweep_compute_chunk(ctx, &cache, c, buf, &h);
+            st = h.status < 0 ? fatal_from_worker(&h, buf, err)
+                              : sweep_sink_emit(sink, buf, &h, err);
+            continue;
+        }
         int r = read_all(fd[w], &h, sizeof h);
         if (r == 1 && h.bytes > (size_t)ctx->chunk * SWEEP_ROW_MAX)
             r = -1;
@@ -358,7 +367,7 @@ static MoleStatus run_forked(const SweepCtx* ctx, int jobs, SweepSink* sink, Mol
     }
     free(buf);
     if (st == MOLE_OK) {
-        for (int w = 0; w < jobs; w++) {
+        for (int w = 1; w < jobs; w++) {
             int status = 0;
             close(fd[w]);
             fd[w] = -1;
@@ -546,7 +555,18 @@ static int output_open(const char* path, const char* header, long lo, long hi, O
     }
     struct stat stt;
     long off = 0;
-    if (fstat(o->fd, &stt) == 0 && stt.st_size > 0) {
+    char expect[8192];
+    int elen = snprintf(expect, sizeof expect, "%s\n%s\n", header, mole_sweep_columns());
+    bool has_header = fstat(o->fd, &stt) == 0 && stt.st_size > 0;
+    if (has_header && stt.st_size < elen) {
+        /* cut inside its own header (killed while creating it): start afresh */
+        char got[8192];
+        size_t n = fread(got, 1, (size_t)stt.st_size, o->f);
+        if (n == (size_t)stt.st_size && memcmp(got, expect, n) == 0)
+            has_header = false;
+        rewind(o->f);
+    }
+    if (has_header) {
         FileCheck c = check_header(o->f, header);
         if (c != FILE_MATCH) {
             fclose(o->f);
@@ -560,7 +580,12 @@ static int output_open(const char* path, const char* header, long lo, long hi, O
         sum->resumed = h.rows;
         *resume_at = lo + h.rows;
     } else {
-        fprintf(o->f, "%s\n%s\n", header, mole_sweep_columns());
+        if (ftruncate(o->fd, 0) != 0 || fseek(o->f, 0, SEEK_SET) != 0) {
+            fclose(o->f);
+            o->f = NULL;
+            return mole_error(err, MOLE_ERR_IO, "%s: %s", o->part, strerror(errno));
+        }
+        fputs(expect, o->f);
         fflush(o->f);
         off = ftell(o->f);
     }

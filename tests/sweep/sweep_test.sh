@@ -1,0 +1,211 @@
+#!/bin/sh
+# sweep behaviours through the molesim executable (issue 3). usage: sweep_test.sh MOLESIM DIR CASE
+# Each case prints what it compared and exits non-zero on the first difference.
+set -u
+M=$1
+D=$2
+CASE=$3
+rm -rf "$D" && mkdir -p "$D" && cd "$D" || exit 1
+
+fail() {
+    echo "FAIL: $*" >&2
+    exit 1
+}
+same() { # same FILE_A FILE_B WHAT
+    cmp -s "$1" "$2" || { cmp "$1" "$2" >&2; fail "$3: $1 and $2 differ"; }
+    echo "ok: $3 ($(wc -l <"$1") lines identical)"
+}
+run() { # run ARGS...: molesim must succeed
+    "$M" "$@" >/dev/null || fail "molesim $* exited $?"
+}
+
+# a grid big enough to interrupt on rk45 (about 1 s on 2 cores), and the full paper grid
+SMALL="--grid paper --engine rk45"
+
+case $CASE in
+jobs)
+    # byte-identical output for any worker count
+    run sweep --grid paper --jobs 1 --out j1.csv
+    for j in 2 4; do
+        run sweep --grid paper --jobs $j --out j$j.csv
+        same j1.csv j$j.csv "--jobs 1 vs --jobs $j, paper grid"
+    done
+    # a grid smaller than the workers, and one that is not a multiple of any chunk size
+    run sweep --vary N=0:600:7 --jobs 1 --out n1.csv
+    run sweep --vary N=0:600:7 --jobs 4 --out n4.csv
+    same n1.csv n4.csv "--jobs 1 vs 4, 86 groups"
+    run sweep --vary k1=1:2:1 --jobs 4 --out t4.csv
+    run sweep --vary k1=1:2:1 --jobs 1 --out t1.csv
+    same t1.csv t4.csv "--jobs 1 vs 4, 2 groups"
+    # stdout streaming is the same bytes as the file
+    "$M" sweep --grid paper --jobs 2 >stdout.csv || fail "sweep to stdout"
+    same j1.csv stdout.csv "--out vs stdout"
+    ;;
+resume)
+    # deterministic: a .part cut at arbitrary bytes (mid-row, mid-header) resumes to the same
+    # file (analytic: fast enough to do it six times)
+    run sweep --grid paper --jobs 2 --out afull.csv
+    size=$(wc -c <afull.csv)
+    for cut in 150 300 4567 100000 $((size / 2 + 17)) $((size - 3)); do
+        head -c $cut afull.csv >cut.csv.part
+        run sweep --grid paper --jobs 2 --out cut.csv
+        [ -e cut.csv.part ] && fail "cut.csv.part left behind"
+        same afull.csv cut.csv "resume from a .part cut at byte $cut"
+        rm -f cut.csv
+    done
+    run sweep $SMALL --jobs 2 --out full.csv
+    # real: kill -9 midway (twice), rerun, compare; retry sooner if a run finished first
+    killed=0
+    for delay in 0.5 0.3 0.2 0.1 0.05; do
+        rm -f k.csv k.csv.part
+        "$M" sweep $SMALL --jobs 2 --out k.csv >/dev/null 2>&1 &
+        pid=$!
+        sleep $delay
+        kill -9 $pid 2>/dev/null
+        wait $pid 2>/dev/null
+        [ -e k.csv ] && continue
+        rows=$(($(wc -l <k.csv.part) - 2))
+        # a second interruption of the resumed run
+        "$M" sweep $SMALL --jobs 2 --out k.csv >/dev/null 2>&1 &
+        pid=$!
+        sleep 0.1
+        kill -9 $pid 2>/dev/null
+        wait $pid 2>/dev/null
+        run sweep $SMALL --jobs 2 --out k.csv
+        [ -e k.csv.part ] && fail "k.csv.part left behind"
+        same full.csv k.csv "kill -9 after ${delay} s ($rows rows written), again, then resume"
+        killed=1
+        break
+    done
+    [ $killed = 1 ] || fail "could not interrupt a run (every run finished first)"
+    # workers killed: the parent reports it and a rerun completes
+    rm -f w.csv w.csv.part
+    "$M" sweep $SMALL --jobs 2 --out w.csv >/dev/null 2>err.txt &
+    pid=$!
+    sleep 0.2
+    pkill -9 -P $pid 2>/dev/null || true
+    wait $pid
+    rc=$?
+    if [ ! -e w.csv ]; then
+        [ $rc = 1 ] || fail "a killed worker must make the sweep exit 1 (got $rc)"
+        grep -q "rerun the same command" err.txt || fail "no rerun hint: $(cat err.txt)"
+    fi
+    run sweep $SMALL --jobs 2 --out w.csv
+    same full.csv w.csv "a worker killed, then resume"
+    # a complete file of the same command is not recomputed; another command is refused
+    "$M" sweep $SMALL --out full.csv --json | grep -q '"already_done": true' ||
+        fail "a complete file was recomputed"
+    cp full.csv before.csv
+    "$M" sweep --grid paper --set N=10 --out full.csv 2>err.txt
+    rc=$?
+    [ $rc = 2 ] || fail "another command on the same file: exit $rc, want 2"
+    grep -q "holds a different sweep" err.txt || fail "refusal message: $(cat err.txt)"
+    same before.csv full.csv "another command refused, file untouched"
+    head -c 5000 full.csv >other.csv.part
+    "$M" sweep --grid paper --out other.csv 2>err.txt
+    [ $? = 2 ] || fail "another command on a .part must be refused"
+    echo "ok: different commands refused on a finished file and on a .part"
+    ;;
+mpi)
+    # rank 0 writes the bytes of a serial run (mpirun needs --allow-run-as-root as root)
+    MPIRUN=$4
+    ROOT=""
+    [ "$(id -u)" = 0 ] && ROOT=--allow-run-as-root
+    run sweep --grid paper --jobs 1 --out serial.csv
+    "$MPIRUN" --oversubscribe $ROOT -n 2 "$M" sweep --grid paper --out mpi.csv >out.txt 2>&1 ||
+        fail "mpirun: $(cat out.txt)"
+    same serial.csv mpi.csv "mpirun -n 2 vs serial, paper grid"
+    run sweep --vary N=0:600:5 --jobs 1 --out s2.csv
+    "$MPIRUN" --oversubscribe $ROOT -n 2 "$M" sweep --vary N=0:600:5 --out m2.csv >out.txt 2>&1 ||
+        fail "mpirun: $(cat out.txt)"
+    same s2.csv m2.csv "mpirun -n 2 vs serial, Figure 10 grid"
+    ;;
+shards)
+    run sweep --grid paper --jobs 1 --out serial.csv
+    for i in 1 2 3; do run sweep --grid paper --shard $i/3 --out s$i.csv; done
+    run merge s3.csv s1.csv s2.csv --out merged.csv
+    same serial.csv merged.csv "3 shards merged (given out of order) vs one run"
+    run sweep --grid paper --shard 1/1 --out one.csv
+    run merge one.csv --out merged1.csv
+    same serial.csv merged1.csv "shard 1/1 merged vs one run"
+    run sweep --grid paper --set N=5 --shard 2/3 --out other2.csv
+    run sweep --grid paper --shard 2/4 --out q2.csv
+    head -c 50000 s3.csv >cut3.csv
+    for bad in "s1.csv s2.csv" "s1.csv s1.csv s2.csv s3.csv" "s1.csv other2.csv s3.csv" \
+        "s1.csv q2.csv s3.csv" "serial.csv" "s1.csv s2.csv cut3.csv"; do
+        # shellcheck disable=SC2086
+        "$M" merge $bad --out bad.csv 2>err.txt
+        rc=$?
+        [ $rc = 2 ] || fail "merge $bad: exit $rc, want 2"
+        [ "$(wc -l <err.txt)" = 1 ] || fail "merge $bad: not one line: $(cat err.txt)"
+        [ -e bad.csv ] && fail "merge $bad left bad.csv"
+        echo "ok: merge $bad refused: $(cat err.txt)"
+    done
+    ;;
+schema)
+    run sweep --grid paper --out g.csv
+    head -1 g.csv | grep -q '^# molesim [0-9.]* sweep scene=paper engine=analytic grid=M0=0.1:1.1:0.2,M1=0.1:1.1:0.2,M2=0.1:1.1:0.2,k0=0.5:9.5:1,k1=0.5:9.5:1 groups=21600 id=[0-9a-f]\{16\}$' ||
+        fail "header: $(head -1 g.csv)"
+    want="group,M0_kg,M1_kg,M2_kg,k0_N_mm,k1_N_mm,preload_mm,gap_mm,mu,mu_s,N_N,g_m_s2,e,t_max_s,finished,end,S_mm,max_backward_mm,first_impact_s,housing_vmax_m_s,impacts"
+    [ "$(sed -n 2p g.csv)" = "$want" ] || fail "columns: $(sed -n 2p g.csv)"
+    [ "$(wc -l <g.csv)" = 21602 ] || fail "rows: $(wc -l <g.csv), want 21600 + 2"
+    awk -F, 'NR > 2 && (NF != 21 || $1 != NR - 3) { print "row " NR ": " $0; exit 1 }' g.csv ||
+        fail "a row with the wrong field count or out of order"
+    # grid order: k1 fastest, M0 slowest; values as --set would give them (0.7, not 0.70..01)
+    [ "$(sed -n 3p g.csv | cut -d, -f1-6)" = "0,0.1,0.1,0.1,0.5,0.5" ] || fail "row 0"
+    [ "$(sed -n 4p g.csv | cut -d, -f1-6)" = "1,0.1,0.1,0.1,0.5,1.5" ] || fail "row 1"
+    [ "$(sed -n 21602p g.csv | cut -d, -f1-6)" = "21599,1.1,1.1,1.1,9.5,9.5" ] || fail "last row"
+    grep -q '^[0-9]*,0\.7,' g.csv || fail "no M0 = 0.7 printed as 0.7"
+    grep -q '70000000' g.csv && fail "a value printed with rounding noise"
+    # the summary object
+    "$M" sweep --grid paper --json >s.json || fail "--json"
+    [ "$(wc -l <s.json)" = 1 ] || fail "--json is not one line"
+    for k in '"groups": 21600' '"finished": ' '"max": {"group": ' '"min": {"group": ' \
+        '"S_mm": ' '"params": {"M0": ' '"wall_s": ' '"csv": null'; do
+        grep -q "$k" s.json || fail "--json lacks $k: $(cat s.json)"
+    done
+    # Figure 10: N_N, S_mm and max_backward_mm columns, 121 rows from 0 to 600 N
+    run sweep --vary N=0:600:5 --out f10.csv
+    [ "$(wc -l <f10.csv)" = 123 ] || fail "fig10 rows"
+    awk -F, 'NR == 2 { if ($11 != "N_N" || $17 != "S_mm" || $18 != "max_backward_mm") exit 1 }
+             NR == 123 { if ($11 != 600) exit 1 }' f10.csv || fail "fig10 columns"
+    # Figure 6: finished groups sorted by S with a rank column n
+    run sweep --grid paper --sort S --out f6.csv
+    [ -e f6-grid.csv ] || fail "fig6 grid file"
+    fin=$(awk -F, 'NR > 2 && $15 == 1' f6-grid.csv | wc -l)
+    [ "$(($(wc -l <f6.csv) - 2))" = "$fin" ] || fail "fig6 rows: want $fin finished"
+    [ "$(sed -n 2p f6.csv | cut -d, -f1,18)" = "n,S_mm" ] || fail "fig6 columns"
+    awk -F, 'NR > 2 { if ($1 != NR - 2 || (NR > 3 && $18 + 0 < prev)) exit 1; prev = $18 + 0 }' \
+        f6.csv || fail "fig6 not sorted by S with n = 1, 2, ..."
+    echo "ok: header, columns, grid order, values, --json, Figure 6 and Figure 10 files"
+    ;;
+vary)
+    # every malformed --vary: exit 2 and one line on stderr naming the problem
+    for v in "M0=1:0:0.1" "M0=0.1:1:0" "M0=0.1:1:-0.2" "Q=1:2:1" "M0=1:2" "M0" "=1:2:1" \
+        "M0=a:1:0.1" "M0=1:2:3:4" "M0=0:1:0.1" "stop=1:2:1" "M0=1:nan:1" "M0=1:inf:1" \
+        "k0=1:1e9:1e-9" "M0=0.1::0.2" "M0=1:2:1 "; do
+        "$M" sweep --vary "$v" --out x.csv >out.txt 2>err.txt
+        rc=$?
+        [ $rc = 2 ] || fail "--vary '$v': exit $rc, want 2"
+        [ "$(wc -l <err.txt)" = 1 ] || fail "--vary '$v': stderr is not one line: $(cat err.txt)"
+        grep -q "^molesim: " err.txt || fail "--vary '$v': $(cat err.txt)"
+        [ -e x.csv ] || [ -e x.csv.part ] && fail "--vary '$v' left a file"
+        echo "ok: --vary '$v': $(cat err.txt)"
+    done
+    "$M" sweep --vary M0=0.1:0.5:0.2 --vary M0=1:2:1 2>err.txt
+    [ $? = 2 ] || fail "a key varied twice"
+    "$M" sweep --grid paper --vary k0=1:2:1 2>err.txt
+    [ $? = 2 ] || fail "--grid paper with k0 varied again"
+    for o in "--grid other" "--jobs 0" "--jobs x" "--shard 0/2" "--shard 3/2" "--shard 1" \
+        "--sort T --out a.csv" "--sort S"; do
+        # shellcheck disable=SC2086
+        "$M" sweep $o 2>err.txt >/dev/null
+        rc=$?
+        [ $rc = 2 ] && [ "$(wc -l <err.txt)" = 1 ] || fail "sweep $o: exit $rc: $(cat err.txt)"
+    done
+    echo "ok: other bad options refused with exit 2"
+    ;;
+*)
+    fail "unknown case $CASE"
+    ;;
+esac
