@@ -68,7 +68,8 @@ static void budget(const Driver* d, const double y[6], double extra[COL_COUNT])
     double k = 0;
     for (int i = 0; i < 3; i++) {
         const dReal* v = dBodyGetLinearVel(d->s->body[i]);
-        k += 0.5 * m[i] * (y[3 + i] * y[3 + i] + v[1] * v[1] + v[2] * v[2]);
+        double vside = i == B_HAMMER && d->s->hammer_out ? 0.0 : v[1] * v[1] + v[2] * v[2];
+        k += 0.5 * m[i] * (y[3 + i] * y[3 + i] + vside);
     }
     double u = ode_sim_spring_energy(d->s, y);
     extra[COL_KINETIC] = k;
@@ -304,9 +305,7 @@ MoleStatus mole_ode_run_config(const MoleParams* p, const MoleRunOptions* opt,
             d.post_impact = true;
             if (paper) {
                 /* seed eq. (5): M1 and k1 drop out after the impact */
-                sim.hammer_out = true;
-                sim.force_spring_dropped = true;
-                dGeomDisable(sim.hammer_geom);
+                ode_sim_drop_hammer(&sim);
             }
         }
         d.prev_contact = info.anvil_contact;

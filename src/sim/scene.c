@@ -162,12 +162,29 @@ void ode_sim_positions(const OdeSim* s, double x[3])
 {
     for (int i = 0; i < 3; i++)
         x[i] = dBodyGetPosition(s->body[i])[0] - s->x_start[i];
+    if (s->hammer_out)
+        x[B_HAMMER] = s->hammer_x + s->hammer_v * (s->t - s->hammer_t) - s->x_start[B_HAMMER];
 }
 
 void ode_sim_velocities(const OdeSim* s, double u[3])
 {
     for (int i = 0; i < 3; i++)
         u[i] = dBodyGetLinearVel(s->body[i])[0];
+    if (s->hammer_out)
+        u[B_HAMMER] = s->hammer_v;
+}
+
+void ode_sim_drop_hammer(OdeSim* s)
+{
+    dBodyID b = s->body[B_HAMMER];
+    s->hammer_x = dBodyGetPosition(b)[0];
+    s->hammer_v = dBodyGetLinearVel(b)[0];
+    s->hammer_t = s->t;
+    s->hammer_out = true;
+    s->force_spring_dropped = true;
+    dGeomDisable(s->hammer_geom);
+    dJointDisable(s->slider[B_HAMMER]);
+    dBodyDisable(b);
 }
 
 void ode_sim_set_velocity(OdeSim* s, int body, double v)
@@ -242,7 +259,12 @@ static void near_callback(void* data, dGeomID o1, dGeomID o2)
         c.geom.g2 = s->anvil;
         /* seed eq. (4) with restitution e: bounce e of the normal approach speed, no friction
          * on the face (mu = 0 makes no friction rows) */
-        c.surface.mode = dContactBounce;
+        c.surface.mode = dContactBounce | dContactSoftCFM;
+        /* CFM 0: the row is solved exactly. ODE softens a row by CFM/h against its inverse
+         * mass 1/M1 + 1/M2, so the world's 1e-10 costs 2.4e-4 of the impulse in the 1e-7 s
+         * impulse sub-step (measured: the housing 7.5e-4 m/s slow). One row plus the sliders
+         * is not redundant, so Dantzig needs no regularisation here. */
+        c.surface.soft_cfm = 0;
         c.surface.mu = 0;
         c.surface.bounce = s->p.e;
         c.surface.bounce_vel = 0;
@@ -289,6 +311,33 @@ static void apply_springs(OdeSim* s, const double x[3], double kick)
             dBodyAddForce(s->body[i], on[i] * axis[0], on[i] * axis[1], on[i] * axis[2]);
 }
 
+/* the accelerations along the bar that the model's forces give at x with velocities u
+ * (springs, the housing's friction if it slides or is pushed past f, the test field) */
+static void model_accel(const OdeSim* s, const double x[3], const double u[3], double a[3])
+{
+    const MoleParams* p = &s->p;
+    double m[3] = {p->M0, p->M1, p->M2};
+    double fb = s->springs_off ? 0 : p->k0 * (x[B_SUPP] - x[B_HOUSING]);
+    double c = ode_sim_compression(s, x);
+    double ff = (c > 0 && !s->force_spring_dropped && !s->springs_off) ? p->k1 * c : 0.0;
+    double f[3] = {-fb - ff, ff, fb};
+    for (int i = 0; i < 3; i++)
+        f[i] += m[i] * s->ext_accel;
+    /* seed eq. (1)-(3): the housing slides against f, or sticks while the push is below */
+    double fr_k = p->mu * (p->g * (m[0] + m[1] + m[2]) + mole_resistance_at(p, x[B_HOUSING]));
+    double fr_s = p->mu_s * (p->g * (m[0] + m[1] + m[2]) + mole_resistance_at(p, x[B_HOUSING]));
+    if (fabs(u[B_HOUSING]) >= SIM_V_STUCK)
+        f[B_HOUSING] -= (u[B_HOUSING] > 0 ? 1 : -1) * fr_k;
+    else if (fabs(f[B_HOUSING]) > fr_s)
+        f[B_HOUSING] -= (f[B_HOUSING] > 0 ? 1 : -1) * fr_k;
+    else
+        f[B_HOUSING] = 0;
+    for (int i = 0; i < 3; i++)
+        a[i] = f[i] / m[i];
+    if (s->hammer_out)
+        a[B_HAMMER] = 0;
+}
+
 void ode_sim_step(OdeSim* s, double h, OdeStepInfo* info)
 {
     const MoleParams* p = &s->p;
@@ -311,19 +360,45 @@ void ode_sim_step(OdeSim* s, double h, OdeStepInfo* info)
     s->anvil_depth = 0;
     dSpaceCollide(s->space, s, near_callback);
 
+    /* the impact: the first step with a hammer-anvil contact is an impulse sub-step. The
+     * velocities are first brought from the last half step to this instant (the closing
+     * half kick of leapfrog, with the forces of the model at x), so ODE's bounce rule, which
+     * reverses the approach speed found at the start of the step, sees the approach speed at
+     * the touch; the sub-step is so short that no force but the contact acts in it. Without
+     * this the bounce mixes velocities half a step apart and friction of a whole step is
+     * shared by the hammer: an O(dt) error in the housing's launch speed (measured 7e-4 m/s
+     * at dt 5e-5 on the Table 3 maximum). The next step restarts with a half kick. */
+    bool impulse = !s->naive && s->anvil_joint && !s->anvil_prev;
+    s->anvil_prev = s->anvil_joint != NULL;
+    if (impulse) {
+        double a[3];
+        model_accel(s, x, u, a);
+        for (int i = 0; i < 3; i++) {
+            const dReal* v = dBodyGetLinearVel(s->body[i]);
+            dBodySetLinearVel(s->body[i], v[0] + 0.5 * s->h_prev * a[i], v[1], v[2]);
+        }
+        h = SIM_IMPACT_STEP;
+    }
+
     /* land on the impact: when the hammer would pass the anvil's face within this step,
      * shorten the step so it ends at a touch (SIM_LAND_DEPTH of overlap); the next step
      * then exchanges momentum at the right instant instead of up to one step late, which
      * would shift the whole phase 3 by O(dt). The hammer flies free (its spring is
      * released), so its closing speed over the step is known. */
-    if (!s->naive && !s->hammer_out && !s->anvil_joint) {
+    if (!s->naive && !s->hammer_out && !s->anvil_joint && !impulse) {
         double gap = anvil_gap(s);
         double w = u[B_HAMMER] - u[B_HOUSING];
         double c = ode_sim_compression(s, x);
         if (c > 0 && !s->force_spring_dropped && !s->springs_off)
             w += h * p->k1 * c / p->M1;
-        if (w > 0 && gap + SIM_LAND_DEPTH < h * w) {
-            h = fmax((gap + SIM_LAND_DEPTH) / w, 1e-9);
+        double t_hit = w > 0 ? (gap + SIM_LAND_DEPTH) / w : INFINITY;
+        if (t_hit < h) {
+            h = fmax(t_hit, 1e-9);
+            s->short_steps++;
+        } else if (t_hit < 2 * h) {
+            /* two equal steps instead of a full one and a sliver: a sliver of a step makes
+             * the contact rows' CFM/h large and the contacts soft for that step */
+            h = 0.5 * t_hit;
             s->short_steps++;
         }
     }
@@ -333,8 +408,10 @@ void ode_sim_step(OdeSim* s, double h, OdeStepInfo* info)
      * makes the first kick a half kick (h_prev = 0, from v = 0 at release) and keeps second
      * order across the shortened steps. Constraint forces (contacts, friction, motor) act
      * on velocities and are left to the LCP. */
-    double kick = s->naive ? 1.0 : 0.5 * (s->h_prev + h) / h;
+    double kick = s->naive ? 1.0 : impulse ? 0.0 : 0.5 * (s->h_prev + h) / h;
     apply_springs(s, x, kick);
+    if (s->hammer_out)
+        dBodyAddForce(s->body[B_HOUSING], 0, 0, -p->M1 * p->g); /* the hammer's weight */
     if (s->ext_accel != 0) {
         double mass[3] = {p->M0, p->M1, p->M2};
         for (int i = 0; i < 3; i++)
@@ -361,5 +438,5 @@ void ode_sim_step(OdeSim* s, double h, OdeStepInfo* info)
     }
     dJointGroupEmpty(s->contact_group);
     s->t += h;
-    s->h_prev = h;
+    s->h_prev = impulse ? 0.0 : h;
 }

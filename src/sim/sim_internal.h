@@ -19,6 +19,9 @@ enum { B_SUPP = 0, B_HAMMER = 1, B_HOUSING = 2 };
 /* the step that lands on an impact aims at this overlap, inside the surface layer so ERP
  * does not push the bodies apart (that would add energy) */
 #define SIM_LAND_DEPTH 2e-7 /* m */
+/* the impulse sub-step of an impact: short enough that forces other than the contact give
+ * no impulse in it (2.2 N of friction: 2e-7 N s against 1 N s of impact) */
+#define SIM_IMPACT_STEP 1e-7 /* s */
 /* below this speed (m/s) the housing counts as stuck: the stick rows leave ~1e-9 m/s */
 #define SIM_V_STUCK 1e-6
 
@@ -53,6 +56,7 @@ typedef struct OdeSim {
     dJointFeedback anvil_fb;
     dJointFeedback motor_fb;
     double anvil_depth;
+    bool anvil_prev;     /* a hammer-anvil contact in the previous step */
     double mu_now;       /* friction coefficient of the bar contacts in this step */
     /* state kept between steps */
     double x_start[3];   /* m, world x of each body at release */
@@ -60,7 +64,8 @@ typedef struct OdeSim {
     double t;            /* s */
     double h_prev;       /* s, previous step (0 before the first: the half kick) */
     bool force_spring_dropped; /* paper rule: dropped at its free length, never re-engages */
-    bool hammer_out;     /* paper rule after the impact (seed eq. 5): no more anvil contact */
+    bool hammer_out;     /* paper rule after the impact (seed eq. 5): the hammer has left */
+    double hammer_x, hammer_v, hammer_t; /* its world x (m), speed (m/s) and time (s) then */
     double ext_accel;    /* m/s^2 along +x on every body: test hook for friction tests */
     bool springs_off;    /* test hook: no spring forces at all */
     long contacts;
@@ -81,6 +86,13 @@ void ode_sim_step(OdeSim* s, double h, OdeStepInfo* info);
 void ode_sim_positions(const OdeSim* s, double x[3]);
 void ode_sim_velocities(const OdeSim* s, double u[3]);
 void ode_sim_set_velocity(OdeSim* s, int body, double v);
+
+/* seed eq. (5): after the impact M1 and k1 drop out of the model. The hammer leaves the
+ * dynamics (its body, slider and geom disabled, so nothing it does afterwards, such as
+ * sliding out of the tube on an endless slider and levering the housing, feeds back) and
+ * flies on at its speed in the state; its weight stays on the housing, because the paper's
+ * friction keeps mu g (M0 + M1 + M2). */
+void ode_sim_drop_hammer(OdeSim* s);
 
 /* spring energy (J) at displacements x: brake spring and force spring (if engaged) */
 double ode_sim_spring_energy(const OdeSim* s, const double x[3]);
