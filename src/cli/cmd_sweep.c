@@ -3,6 +3,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
+#include <sys/time.h>
 #include <unistd.h>
 
 #include "cli.h"
@@ -387,8 +389,23 @@ int cmd_merge(int argc, char** argv)
 
 /* the paper grid on one engine with `jobs` workers, rows written to /dev/null so that the
  * formatting and the pipes are measured too; returns wall seconds or NAN */
-static double time_grid(MoleEngine engine, int jobs, long* groups)
+static double cpu_seconds(void)
 {
+    /* this process and its reaped workers: user + system */
+    struct rusage self, kids;
+    getrusage(RUSAGE_SELF, &self);
+    getrusage(RUSAGE_CHILDREN, &kids);
+    const struct timeval* tv[4] = {&self.ru_utime, &self.ru_stime, &kids.ru_utime,
+                                   &kids.ru_stime};
+    double s = 0;
+    for (int i = 0; i < 4; i++)
+        s += (double)tv[i]->tv_sec + 1e-6 * (double)tv[i]->tv_usec;
+    return s;
+}
+
+static double time_grid(MoleEngine engine, int jobs, long* groups, double* cpu)
+{
+    double c0 = cpu_seconds();
     MoleParams base = mole_params_paper();
     MoleGrid g;
     mole_grid_init(&g, &base);
@@ -407,38 +424,53 @@ static double time_grid(MoleEngine engine, int jobs, long* groups)
     if (sink)
         fclose(sink);
     mole_grid_deinit(&g);
+    *cpu = cpu_seconds() - c0;
     return wall;
 }
 
 void cli_bench_sweep(FILE* out)
 {
-    enum { RUNS = 7 };
+    enum { RUNS = 9 };
     long groups = 0;
-    double w[3][RUNS];
-    MoleSpread sp[3];
+    double w[3][RUNS], c[3][RUNS];
+    MoleSpread sp[3], cp[3];
     /* warm-up: page in the binary and the allocator */
-    time_grid(MOLE_ENGINE_ANALYTIC, 1, &groups);
+    time_grid(MOLE_ENGINE_ANALYTIC, 1, &groups, &c[0][0]);
     /* interleaved, so a drift of the machine's load hits both worker counts alike */
     for (int r = 0; r < RUNS; r++) {
-        w[0][r] = time_grid(MOLE_ENGINE_ANALYTIC, 1, &groups);
-        w[1][r] = time_grid(MOLE_ENGINE_ANALYTIC, 2, &groups);
+        w[0][r] = time_grid(MOLE_ENGINE_ANALYTIC, 1, &groups, &c[0][r]);
+        w[1][r] = time_grid(MOLE_ENGINE_ANALYTIC, 2, &groups, &c[1][r]);
     }
     for (int r = 0; r < 3; r++)
-        w[2][r] = time_grid(MOLE_ENGINE_RK45, 2, &groups);
-    sp[0] = mole_spread(w[0], RUNS);
-    sp[1] = mole_spread(w[1], RUNS);
-    sp[2] = mole_spread(w[2], 3);
-    fprintf(out, "sweep: the paper grid (%ld groups), rows formatted and written to /dev/null, "
-            "this machine has %d cores\n", groups, mole_sweep_cores());
-    fprintf(out, "  %-22s %10s %10s %10s %12s\n", "", "median s", "p10 s", "p90 s", "groups/s");
-    const char* name[3] = {"analytic, 1 worker", "analytic, 2 workers", "rk45, 2 workers"};
+        w[2][r] = time_grid(MOLE_ENGINE_RK45, 2, &groups, &c[2][r]);
     int runs[3] = {RUNS, RUNS, 3};
+    for (int i = 0; i < 3; i++) {
+        sp[i] = mole_spread(w[i], (size_t)runs[i]);
+        cp[i] = mole_spread(c[i], (size_t)runs[i]);
+    }
+    double load = NAN;
+    FILE* la = fopen("/proc/loadavg", "r");
+    if (la) {
+        if (fscanf(la, "%lf", &load) != 1)
+            load = NAN;
+        fclose(la);
+    }
+    fprintf(out, "sweep: the paper grid (%ld groups), rows formatted and written to /dev/null; "
+            "%d cores, load average %.2f\n", groups, mole_sweep_cores(), load);
+    fprintf(out, "  %-22s %9s %9s %9s %11s %9s\n", "", "median s", "p10 s", "p90 s",
+            "groups/s", "cpu s");
+    const char* name[3] = {"analytic, 1 worker", "analytic, 2 workers", "rk45, 2 workers"};
     for (int i = 0; i < 3; i++)
-        fprintf(out, "  %-22s %10.4f %10.4f %10.4f %12.0f   (%d runs)\n", name[i], sp[i].median,
-                sp[i].p10, sp[i].p90, (double)groups / sp[i].median, runs[i]);
-    fprintf(out, "  scaling 1 -> 2 workers: %.2fx (goal > 1.7x); grid on 2 workers %.3f s (goal "
-            "< 0.5 s): %s\n", sp[0].median / sp[1].median, sp[1].median,
-            sp[1].median < 0.5 && sp[0].median / sp[1].median > 1.7 ? "met" : "NOT met");
+        fprintf(out, "  %-22s %9.4f %9.4f %9.4f %11.0f %9.4f  (%d runs)\n", name[i],
+                sp[i].median, sp[i].p10, sp[i].p90, (double)groups / sp[i].median,
+                cp[i].median, runs[i]);
+    double ratio = sp[0].median / sp[1].median;
+    fprintf(out, "  scaling 1 -> 2 workers: %.2fx (goal > 1.7x; %.2fx from the best runs); "
+            "grid on 2 workers %.3f s (goal < 0.5 s): %s\n", ratio, sp[0].min / sp[1].min,
+            sp[1].median, sp[1].median < 0.5 && ratio > 1.7 ? "met" : "NOT met");
+    fprintf(out, "  cost of parallelism: %.1f%% more cpu on 2 workers (fork, pipes, copying); "
+            "a loaded machine lowers the wall ratio, not this\n",
+            100 * (cp[1].median / cp[0].median - 1));
     fprintf(out, "  rk45 / analytic on 2 workers: %.1fx slower\n", sp[2].median / sp[1].median);
 }
 
@@ -772,7 +804,7 @@ static MoleStatus report_fig10(FILE* r, const char* dir, int jobs, MoleError* er
     fputs("Why the shape differs, as far as established: in equation sets (1)-(5) N only adds "
           "mu N to the friction that holds the housing, so the recoil before the impact can "
           "only shrink as N grows (it does, monotonically, from N = 0); a backward displacement "
-          "that grows up to 60 N is not a property of this model at any reading we tried. "
+          "that grows up to 60 N is not a property of this model with a constant N. "
           "The paper's x axis is labelled f in the caption and N in the text; neither reading "
           "changes this.", r);
     int u0 = -1, u1 = -1;
