@@ -157,8 +157,8 @@ static bool cylinder_or_tube(FloatBuf* b, const MoleRenderShape* s, bool tube)
     double th0, th1;
     half_range(s->flags, &th0, &th1);
     bool half = s->flags & (MOLE_SHAPE_BACK_HALF | MOLE_SHAPE_FRONT_HALF);
-    /* 96 steps round a full circle keep the silhouette smooth at 1280 px */
-    int steps = half ? 48 : 96;
+    /* 64 steps round a full circle keep the silhouette smooth at 1280 px */
+    int steps = half ? 32 : 64;
     double ri = tube ? s->inner_radius : 0.0;
     if (!(ri >= 0) || ri >= s->radius)
         ri = 0.0, tube = false;
@@ -198,7 +198,7 @@ static bool coil(FloatBuf* b, const MoleRenderShape* s)
         return true;
     V3 u = scale(d, 1.0 / len), p, q;
     axis_frame(u, &p, &q);
-    int per_turn = 28, sides = 8;
+    int per_turn = 20, sides = 6;
     int segs = (int)ceil(s->turns * per_turn);
     if (segs < 4)
         segs = 4;

@@ -162,4 +162,59 @@ MoleStatus mole_video_close(MoleVideo* v, MoleError* err);
 /* the ffmpeg executable that would be used, or NULL when there is none */
 const char* mole_ffmpeg_path(char* buf, size_t size);
 
+/* ---- plots (PLplot, pngcairo) ------------------------------------------------------------ */
+
+typedef enum MolePlotStyle {
+    MOLE_PLOT_LINE = 0,   /* solid line */
+    MOLE_PLOT_DASHED,     /* dashed line */
+    MOLE_PLOT_POINTS,     /* a marker per point, no line */
+    MOLE_PLOT_LINE_POINTS /* both */
+} MolePlotStyle;
+
+typedef enum MolePlotCorner {
+    MOLE_CORNER_TOP_RIGHT = 0,
+    MOLE_CORNER_BOTTOM_RIGHT,
+    MOLE_CORNER_TOP_LEFT,
+    MOLE_CORNER_BOTTOM_LEFT,
+} MolePlotCorner;
+
+typedef struct MolePlotSeries {
+    const double* x; /* [count], in the axis' units */
+    const double* y; /* [count] */
+    int count;
+    MolePlotStyle style;
+    MoleRgba color;
+    double width;      /* line width, 0 = 1.5 */
+    const char* label; /* legend text, NULL = not in the legend */
+} MolePlotSeries;
+
+/* a vertical marker line across a panel, labelled at its top (an event) */
+typedef struct MolePlotMark {
+    double x;
+    const char* label;
+    MoleRgba color;
+} MolePlotMark;
+
+#define MOLE_PLOT_MAX_SERIES 16
+#define MOLE_PLOT_MAX_MARKS 16
+
+typedef struct MolePlotPanel {
+    const char* title;
+    const char* xlabel;
+    const char* ylabel;
+    bool logx, logy;  /* log10 axes; non-positive values are left out */
+    bool zero_line;   /* a thin line at y = 0 */
+    MolePlotCorner legend; /* the corner inside the panel the legend sits in */
+    int legend_columns;  /* 0 = one column */
+    int series_count;
+    MolePlotSeries series[MOLE_PLOT_MAX_SERIES];
+    int mark_count;
+    MolePlotMark marks[MOLE_PLOT_MAX_MARKS];
+} MolePlotPanel;
+
+/* draws the panels stacked top to bottom into a w x h PNG (PLplot's pngcairo device, one
+ * PLplot stream of its own, so other streams are left alone); title may be NULL */
+MoleStatus mole_plot_png(const char* path, int w, int h, const char* title,
+                         const MolePlotPanel* panels, int panel_count, MoleError* err);
+
 #endif

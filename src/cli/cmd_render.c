@@ -14,6 +14,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "cli.h"
 #include "render.h"
@@ -118,7 +119,7 @@ static int view_init(View* v, const CliRunArgs* a, const char* scene)
     v->y_lo = v->y_hi = 0.0;
     /* the chart's range: the hammer counts only until the impact where the paper's model
      * drops it (eq. 5) */
-    bool drops_hammer = v->stroke.engine != MOLE_ENGINE_ODE && v->stroke.impacts > 0;
+    bool drops_hammer = v->p.stop == MOLE_STOP_PAPER && v->stroke.impacts > 0;
     for (size_t k = 0; k < v->traj->count; k++) {
         for (int i = 0; i < 3; i++) {
             if (i == 1 && drops_hammer && v->traj->t[k] > v->stroke.first_impact)
@@ -347,7 +348,7 @@ static void chart(FrameBuild* b, const View* v, double t, double cx, double cy, 
     MoleRgba cols[3] = {COL_SUPPRESSOR, COL_HAMMER, COL_HOUSING_CUT};
     double step_t = t_end / (cw / (2.0 * s));
     /* the paper's model drops the hammer at the impact (eq. 5): its trace ends there */
-    bool drops_hammer = v->stroke.engine != MOLE_ENGINE_ODE && v->stroke.impacts > 0;
+    bool drops_hammer = v->p.stop == MOLE_STOP_PAPER && v->stroke.impacts > 0;
     for (int i = 0; i < 3; i++) {
         double px_prev = 0, py_prev = 0;
         bool have = false;
@@ -850,14 +851,81 @@ done:
 
 /* ---- bench ------------------------------------------------------------------------------- */
 
-static int cmp_double(const void* x, const void* y)
-{
-    double a = *(const double*)x, b = *(const double*)y;
-    return (a > b) - (a < b);
-}
 
+/* design.md 5: a 1280x720 anti-aliased frame < 40 ms (median; the first, which compiles
+ * the shaders and rasterises the glyphs, apart) and a 300-frame MP4 < 30 s */
 void cli_bench_render(FILE* out)
 {
-    (void)cmp_double;
-    fprintf(out, "render: not measured yet\n");
+    CliRunArgs a;
+    char* argv[] = {"molesim", "render", NULL};
+    if (cli_parse_run_args(2, argv, 2, "", &a) != 0)
+        return;
+    View v;
+    if (view_init(&v, &a, NULL) != 0)
+        return;
+    MoleError err = {{0}};
+    MoleRendererDef def = mole_renderer_default();
+    FrameBuild* b = malloc(sizeof *b);
+    uint8_t* img = malloc((size_t)def.width * (size_t)def.height * 4);
+    double t_create = mole_wall_seconds();
+    MoleRenderer* r = b && img ? mole_renderer_create(&def, &err) : NULL;
+    t_create = mole_wall_seconds() - t_create;
+    if (!r) {
+        fprintf(out, "render: unavailable (%s)\n", err.msg[0] ? err.msg : "out of memory");
+        goto done;
+    }
+    fprintf(out, "render: %s, %dx%d, %d-sample MSAA\n", mole_renderer_gl_info(r), def.width,
+            def.height, mole_renderer_samples(r));
+    enum { RUNS = 40 };
+    double samples[RUNS], build[RUNS], first = 0;
+    for (int i = 0; i <= RUNS; i++) {
+        double t = v.stroke.t_end * (i % 20) / 19.0;
+        double t0 = mole_wall_seconds();
+        build_frame(b, &v, t, 20, def.width, def.height);
+        double t1 = mole_wall_seconds();
+        if (mole_render_frame(r, &b->frame, img, &err) != MOLE_OK) {
+            fprintf(out, "render: frame failed: %s\n", err.msg);
+            goto done;
+        }
+        double t2 = mole_wall_seconds();
+        if (i == 0)
+            first = t2 - t0;
+        else
+            samples[i - 1] = t2 - t0, build[i - 1] = t1 - t0;
+    }
+    MoleSpread sp = mole_spread(samples, RUNS), bs = mole_spread(build, RUNS);
+    fprintf(out, "  context + framebuffers + fonts   %8.2f ms\n", t_create * 1e3);
+    fprintf(out, "  first frame (shaders, glyphs)    %8.2f ms\n", first * 1e3);
+    fprintf(out, "  frame median                     %8.2f ms  (p10 %.2f, p90 %.2f; goal < 40)\n",
+            sp.median * 1e3, sp.p10 * 1e3, sp.p90 * 1e3);
+    fprintf(out, "    of which building the description %5.2f ms\n", bs.median * 1e3);
+    /* the MP4: 300 frames through the ffmpeg pipe, rendering and encoding overlapped */
+    char exe[4096];
+    if (!mole_ffmpeg_path(exe, sizeof exe)) {
+        fprintf(out, "  300-frame MP4                    skipped (no ffmpeg on PATH)\n");
+        goto done;
+    }
+    char path[256];
+    snprintf(path, sizeof path, "/tmp/molesim-bench-%ld.mp4", (long)getpid());
+    double t0 = mole_wall_seconds();
+    MoleVideo* video = mole_video_open(path, def.width, def.height, 30, &err);
+    MoleStatus st = video ? MOLE_OK : MOLE_ERR_IO;
+    for (int i = 0; st == MOLE_OK && i < 300; i++) {
+        build_frame(b, &v, v.stroke.t_end * i / 299.0, 20, def.width, def.height);
+        st = mole_render_frame(r, &b->frame, img, &err);
+        if (st == MOLE_OK)
+            st = mole_video_write(video, img, &err);
+    }
+    MoleStatus cst = mole_video_close(video, st == MOLE_OK ? &err : NULL);
+    double wall = mole_wall_seconds() - t0;
+    remove(path);
+    if (st != MOLE_OK || cst != MOLE_OK)
+        fprintf(out, "  300-frame MP4                    failed: %s\n", err.msg);
+    else
+        fprintf(out, "  300-frame MP4 (libx264)          %8.2f s   (goal < 30)\n", wall);
+done:
+    mole_renderer_destroy(r);
+    free(img);
+    free(b);
+    view_deinit(&v);
 }
