@@ -15,5 +15,7 @@ if(MOLE_MPI)
   add_test(NAME sweep_mpi
     COMMAND sh ${SWEEP_TEST} $<TARGET_FILE:molesim> ${CMAKE_CURRENT_BINARY_DIR}/work_mpi mpi
             ${MOLE_MPIRUN})
-  set_tests_properties(sweep_mpi PROPERTIES LABELS "regression;sweep" TIMEOUT 60)
+  # OpenMPI's own start-up allocations are never freed: LeakSanitizer would fail every rank
+  set_tests_properties(sweep_mpi PROPERTIES LABELS "regression;sweep" TIMEOUT 60
+    ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
 endif()
