@@ -47,9 +47,12 @@ static void pad_range(double* lo, double* hi, bool log_axis, bool tight)
         *lo = c - d, *hi = c + d;
     }
     if (log_axis) {
-        *lo = floor(*lo + 1e-9), *hi = ceil(*hi - 1e-9);
-        if (*hi <= *lo)
-            *hi = *lo + 1;
+        /* a tenth of a decade either side, and at least one decade so a label shows */
+        *lo -= 0.1, *hi += 0.1;
+        if (*hi - *lo < 1.0) {
+            double c = 0.5 * (*lo + *hi);
+            *lo = c - 0.5, *hi = c + 0.5;
+        }
         return;
     }
     if (!tight) {
@@ -93,7 +96,7 @@ static void draw_panel(const MolePlotPanel* p, double vy0, double vy1, double** 
     plmtex("l", 5.0, 0.5, 0.5, p->ylabel ? p->ylabel : "");
     if (p->title) {
         plschr(0, TEXT_SCALE * 1.1);
-        plmtex("t", 0.9, 0.0, 0.0, p->title);
+        plmtex("t", 1.6, 0.0, 0.0, p->title);
         plschr(0, TEXT_SCALE * 1.0);
     }
     if (p->zero_line && !p->logy && ymin < 0 && ymax > 0) {
@@ -231,7 +234,7 @@ MoleStatus mole_plot_png(const char* path, int w, int h, const char* title,
     pladv(0);
     plschr(0, TEXT_SCALE * 1.0);
     /* panels share the page top to bottom, below the title */
-    double top = title ? 0.90 : 0.95, bottom = 0.08, gap = 0.10;
+    double top = title ? 0.87 : 0.94, bottom = 0.08, gap = 0.11;
     double each = (top - bottom - gap * (panel_count - 1)) / panel_count;
     if (title) {
         plvpor(0.0, 1.0, 0.0, 1.0);

@@ -490,7 +490,7 @@ static int plot_convergence(int argc, char** argv)
     double* dt = malloc(n * sizeof(double));
     double* ds = malloc(n * sizeof(double));
     double* di = malloc(n * sizeof(double));
-    double ref_x[2], ref_y[2];
+    double ref_x[2], ref_y[2], ref2_y[2];
     if (!r || !dt || !ds || !di) {
         free(r), free(dt), free(ds), free(di), columns_free(&c);
         return cli_usage_error("out of memory");
@@ -510,17 +510,21 @@ static int plot_convergence(int argc, char** argv)
     P.xlabel = "step dt (s)";
     P.ylabel = "error";
     P.logx = P.logy = true;
+    P.legend = MOLE_CORNER_BOTTOM_RIGHT;
     add_series(&P, dt, ds, k, MOLE_PLOT_LINE_POINTS, col(0.15f, 0.35f, 0.75f), 2.0,
                "|S_ode - S_exact| (mm)");
     if (c.data[2])
         add_series(&P, dt, di, k, MOLE_PLOT_LINE_POINTS, col(0.80f, 0.30f, 0.10f), 2.0,
                    "|t_impact,ode - t_impact,exact| (ms)");
-    /* a first-order reference through the largest step's |dS| */
+    /* first- and second-order references through the largest step's |dS| */
     if (k >= 2 && ds[k - 1] > 0) {
         ref_x[0] = dt[0], ref_x[1] = dt[k - 1];
         ref_y[1] = ds[k - 1], ref_y[0] = ds[k - 1] * dt[0] / dt[k - 1];
+        ref2_y[1] = ds[k - 1], ref2_y[0] = ds[k - 1] * mole_sq(dt[0] / dt[k - 1]);
         add_series(&P, ref_x, ref_y, 2, MOLE_PLOT_DASHED, col(0.45f, 0.45f, 0.50f), 1.2,
                    "first order (slope 1)");
+        add_series(&P, ref_x, ref2_y, 2, MOLE_PLOT_DASHED, col(0.65f, 0.55f, 0.75f), 1.2,
+                   "second order (slope 2)");
     }
     MoleError err = {{0}};
     MoleStatus st = k == 0 ? mole_error(&err, MOLE_ERR_INVALID, "%s: no row with dt > 0", pa.in)
