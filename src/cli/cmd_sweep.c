@@ -63,7 +63,7 @@ static bool wants_help(int argc, char** argv)
 /* ---- option parsing --------------------------------------------------------------------- */
 
 typedef struct SweepArgs {
-    CliRunArgs run;         /* scene, --set, --engine, --dt, --rtol, --atol, --out, --json */
+    CliRunArgs run; /* scene, --set, --engine, --dt, --rtol, --atol, --out, --json */
     const char* vary[MOLE_GRID_AXES_MAX + 1];
     int vary_count;
     bool paper_grid;
@@ -76,8 +76,8 @@ typedef struct SweepArgs {
 static int parse_count(const char* flag, const char* text, long lo, long hi, long* out)
 {
     if (!mole_parse_long(text, out) || *out < lo || *out > hi)
-        return cli_usage_error("%s must be a whole number from %ld to %ld (got '%s')", flag, lo,
-                               hi, text);
+        return cli_usage_error("%s must be a whole number from %ld to %ld (got '%s')", flag, lo, hi,
+                               text);
     return 0;
 }
 
@@ -105,8 +105,7 @@ static int parse_sweep_args(int argc, char** argv, SweepArgs* s)
         }
         if (strcmp(a, "--grid") == 0) {
             if (strcmp(v, "paper") != 0)
-                rc = cli_usage_error("--grid must be 'paper' (got '%s'); use --vary for others",
-                                     v);
+                rc = cli_usage_error("--grid must be 'paper' (got '%s'); use --vary for others", v);
             s->paper_grid = true;
         } else if (strcmp(a, "--vary") == 0) {
             if (s->vary_count >= MOLE_GRID_AXES_MAX)
@@ -187,17 +186,19 @@ static void json_extreme(FILE* f, const char* name, const MoleGrid* g, long grou
 static void print_json(FILE* f, const MoleGrid* g, const MoleSweepSummary* s, MoleEngine engine,
                        const char* csv, const char* grid_csv)
 {
-    fprintf(f, "{\"engine\": \"%s\", \"groups\": %ld, \"first_group\": %ld, \"finished\": %ld, "
-            "\"failed\": %ld, ", mole_engine_name(engine), s->groups, s->first_group,
-            s->finished, s->failed);
+    fprintf(f,
+            "{\"engine\": \"%s\", \"groups\": %ld, \"first_group\": %ld, \"finished\": %ld, "
+            "\"failed\": %ld, ",
+            mole_engine_name(engine), s->groups, s->first_group, s->finished, s->failed);
     json_extreme(f, "max", g, s->max_group, s->max_S);
     fputs(", ", f);
     json_extreme(f, "min", g, s->min_group, s->min_S);
     fprintf(f, ", \"wall_s\": ");
     mole_json_number(f, s->wall_s);
-    fprintf(f, ", \"jobs\": %d, \"resumed\": %ld, \"already_done\": %s, \"id\": \"%016llx\", "
-            "\"csv\": ", s->jobs, s->resumed, s->already_done ? "true" : "false",
-            (unsigned long long)s->id);
+    fprintf(f,
+            ", \"jobs\": %d, \"resumed\": %ld, \"already_done\": %s, \"id\": \"%016llx\", "
+            "\"csv\": ",
+            s->jobs, s->resumed, s->already_done ? "true" : "false", (unsigned long long)s->id);
     if (csv)
         mole_json_string(f, csv);
     else
@@ -214,9 +215,8 @@ static void print_text(FILE* f, const MoleGrid* g, const MoleSweepSummary* s, Mo
 {
     char d[512];
     long fresh = s->groups - s->resumed;
-    fprintf(f, "sweep     %ld groups on %s, %d %s%s, %.3f s", s->groups,
-            mole_engine_name(engine), s->jobs, mpi ? "MPI rank" : "worker",
-            s->jobs == 1 ? "" : "s", s->wall_s);
+    fprintf(f, "sweep     %ld groups on %s, %d %s%s, %.3f s", s->groups, mole_engine_name(engine),
+            s->jobs, mpi ? "MPI rank" : "worker", s->jobs == 1 ? "" : "s", s->wall_s);
     if (fresh > 0 && s->wall_s > 0)
         fprintf(f, ", %.0f groups/s", (double)fresh / s->wall_s);
     if (s->already_done)
@@ -321,8 +321,8 @@ static int sweep_main(int argc, char** argv, int rank, int ranks)
         else if (isatty(STDERR_FILENO))
             print_text(stderr, &g, &sum, s.run.engine, NULL, ranks > 1); /* rows: stdout */
         if (s.sort && !s.run.json)
-            printf("sorted    %ld finished groups by S into %s (grid in %s)\n", sorted,
-                   s.run.out, gridcsv);
+            printf("sorted    %ld finished groups by S into %s (grid in %s)\n", sorted, s.run.out,
+                   gridcsv);
     }
     mole_grid_deinit(&g);
     return CLI_EXIT_OK;
@@ -395,8 +395,7 @@ static double cpu_seconds(void)
     struct rusage self, kids;
     getrusage(RUSAGE_SELF, &self);
     getrusage(RUSAGE_CHILDREN, &kids);
-    const struct timeval* tv[4] = {&self.ru_utime, &self.ru_stime, &kids.ru_utime,
-                                   &kids.ru_stime};
+    const struct timeval* tv[4] = {&self.ru_utime, &self.ru_stime, &kids.ru_utime, &kids.ru_stime};
     double s = 0;
     for (int i = 0; i < 4; i++)
         s += (double)tv[i]->tv_sec + 1e-6 * (double)tv[i]->tv_usec;
@@ -413,8 +412,11 @@ static double time_grid(MoleEngine engine, int jobs, long* groups, double* cpu)
     double wall = NAN;
     FILE* sink = fopen("/dev/null", "w");
     if (sink && mole_grid_add_paper(&g, &err) == MOLE_OK) {
-        MoleSweepOptions opt = {.engine_fn = cli_engine_fn(engine), .engine = engine,
-                                .jobs = jobs, .stream = sink, .scene = "paper"};
+        MoleSweepOptions opt = {.engine_fn = cli_engine_fn(engine),
+                                .engine = engine,
+                                .jobs = jobs,
+                                .stream = sink,
+                                .scene = "paper"};
         MoleSweepSummary sum;
         if (opt.engine_fn && mole_sweep_run(&g, &opt, &sum, &err) == MOLE_OK) {
             wall = sum.wall_s;
@@ -455,20 +457,24 @@ void cli_bench_sweep(FILE* out)
             load = NAN;
         fclose(la);
     }
-    fprintf(out, "sweep: the paper grid (%ld groups), rows formatted and written to /dev/null; "
-            "%d cores, load average %.2f\n", groups, mole_sweep_cores(), load);
-    fprintf(out, "  %-22s %9s %9s %9s %11s %9s\n", "", "median s", "p10 s", "p90 s",
-            "groups/s", "cpu s");
+    fprintf(out,
+            "sweep: the paper grid (%ld groups), rows formatted and written to /dev/null; "
+            "%d cores, load average %.2f\n",
+            groups, mole_sweep_cores(), load);
+    fprintf(out, "  %-22s %9s %9s %9s %11s %9s\n", "", "median s", "p10 s", "p90 s", "groups/s",
+            "cpu s");
     const char* name[3] = {"analytic, 1 worker", "analytic, 2 workers", "rk45, 2 workers"};
     for (int i = 0; i < 3; i++)
-        fprintf(out, "  %-22s %9.4f %9.4f %9.4f %11.0f %9.4f  (%d runs)\n", name[i],
-                sp[i].median, sp[i].p10, sp[i].p90, (double)groups / sp[i].median,
-                cp[i].median, runs[i]);
+        fprintf(out, "  %-22s %9.4f %9.4f %9.4f %11.0f %9.4f  (%d runs)\n", name[i], sp[i].median,
+                sp[i].p10, sp[i].p90, (double)groups / sp[i].median, cp[i].median, runs[i]);
     double ratio = sp[0].median / sp[1].median;
-    fprintf(out, "  scaling 1 -> 2 workers: %.2fx (goal > 1.7x; %.2fx from the best runs); "
-            "grid on 2 workers %.3f s (goal < 0.5 s): %s\n", ratio, sp[0].min / sp[1].min,
-            sp[1].median, sp[1].median < 0.5 && ratio > 1.7 ? "met" : "NOT met");
-    fprintf(out, "  cost of parallelism: %.1f%% more cpu on 2 workers (fork, pipes, copying); "
+    fprintf(out,
+            "  scaling 1 -> 2 workers: %.2fx (goal > 1.7x; %.2fx from the best runs); "
+            "grid on 2 workers %.3f s (goal < 0.5 s): %s\n",
+            ratio, sp[0].min / sp[1].min, sp[1].median,
+            sp[1].median < 0.5 && ratio > 1.7 ? "met" : "NOT met");
+    fprintf(out,
+            "  cost of parallelism: %.1f%% more cpu on 2 workers (fork, pipes, copying); "
             "a loaded machine lowers the wall ratio, not this\n",
             100 * (cp[1].median / cp[0].median - 1));
     fprintf(out, "  rk45 / analytic on 2 workers: %.1fx slower\n", sp[2].median / sp[1].median);
@@ -496,8 +502,11 @@ static MoleStatus paper_grid(const MoleParams* base, const char* set, int jobs, 
     if ((st = mole_grid_add_paper(g, err)) != MOLE_OK)
         return st;
     MoleSweepOptions opt = {.engine_fn = cli_engine_fn(MOLE_ENGINE_ANALYTIC),
-                            .engine = MOLE_ENGINE_ANALYTIC, .jobs = jobs, .out = out,
-                            .scene = "paper", .progress = false};
+                            .engine = MOLE_ENGINE_ANALYTIC,
+                            .jobs = jobs,
+                            .out = out,
+                            .scene = "paper",
+                            .progress = false};
     return mole_sweep_run(g, &opt, sum, err);
 }
 
@@ -623,25 +632,31 @@ static MoleStatus report_grid(FILE* r, const char* dir, int jobs, MoleError* err
     }
     table_close(&t);
 
-    fprintf(r, "## 2. The paper grid (Table 2: 21600 groups)\n\n"
-               "`molesim sweep --grid paper --out %s` (analytic engine, the `paper` preset: "
-               "mu 0.15, g 9.8, N 0, c = G = 20 mm), %.3f s on %d worker%s.\n\n",
+    fprintf(r,
+            "## 2. The paper grid (Table 2: 21600 groups)\n\n"
+            "`molesim sweep --grid paper --out %s` (analytic engine, the `paper` preset: "
+            "mu 0.15, g 9.8, N 0, c = G = 20 mm), %.3f s on %d worker%s.\n\n",
             path, sum.wall_s, sum.jobs, sum.jobs == 1 ? "" : "s");
     fputs("| quantity | paper | molesim | difference | verdict | reason for a miss, as far as "
-          "established |\n|---|---:|---:|---:|---|---|\n", r);
+          "established |\n|---|---:|---:|---:|---|---|\n",
+          r);
     fprintf(r, "| groups | 21600 | %ld | %+ld | %s | |\n", sum.groups, sum.groups - 21600,
             sum.groups == 21600 ? "reproduced" : "miss");
-    fprintf(r, "| finished the three phases | %d | %ld | %+ld | %s | with N = 0 almost every "
+    fprintf(r,
+            "| finished the three phases | %d | %ld | %+ld | %s | with N = 0 almost every "
             "group reaches the impact; no single reading below gets near %d while keeping "
-            "Table 3 (see 2.1) |\n", PAPER_FINISHED, sum.finished, sum.finished - PAPER_FINISHED,
+            "Table 3 (see 2.1) |\n",
+            PAPER_FINISHED, sum.finished, sum.finished - PAPER_FINISHED,
             verdict((double)sum.finished, PAPER_FINISHED), PAPER_FINISHED);
-    fprintf(r, "| max S (mm) | %.1f | %.3f | %+.3f | %s | reached at %s; the Table 3 maximum "
+    fprintf(r,
+            "| max S (mm) | %.1f | %.3f | %+.3f | %s | reached at %s; the Table 3 maximum "
             "point itself gives %.3f mm (%s, %+.2f%%), but %ld finished groups exceed %.1f mm: "
-            "the paper's optimum is not the grid's under this model |\n", PAPER_MAX_S, smax,
-            smax - PAPER_MAX_S, verdict(smax, PAPER_MAX_S), dmax, t3max,
+            "the paper's optimum is not the grid's under this model |\n",
+            PAPER_MAX_S, smax, smax - PAPER_MAX_S, verdict(smax, PAPER_MAX_S), dmax, t3max,
             verdict(t3max, PAPER_MAX_S), 100 * (t3max - PAPER_MAX_S) / PAPER_MAX_S, above,
             PAPER_MAX_S);
-    fprintf(r, "| min S (mm) | %.1f | %.3f | %+.3f | %s | reached at %s; the Table 3 minimum "
+    fprintf(r,
+            "| min S (mm) | %.1f | %.3f | %+.3f | %s | reached at %s; the Table 3 minimum "
             "point gives %.3f mm (%s, %+.2f%%); %ld finished groups are below %.1f mm |\n\n",
             PAPER_MIN_S, smin, smin - PAPER_MIN_S, verdict(smin, PAPER_MIN_S), dmin, t3min,
             verdict(t3min, PAPER_MIN_S), 100 * (t3min - PAPER_MIN_S) / fabs(PAPER_MIN_S), below,
@@ -654,8 +669,10 @@ static MoleStatus report_grid(FILE* r, const char* dir, int jobs, MoleError* err
                "unstated changed (`molesim sweep --grid paper --set KEY=VALUE`).\n\n"
                "| reading | groups | vs 16650 | max S (mm) | min S (mm) |\n"
                "|---|---:|---:|---:|---:|\n");
-    fprintf(r, "| finished (as shipped: N = 0, G = 20 mm, t_max = 2 s) | %ld | %+ld | %.3f | "
-            "%.3f |\n", sum.finished, sum.finished - PAPER_FINISHED, smax, smin);
+    fprintf(r,
+            "| finished (as shipped: N = 0, G = 20 mm, t_max = 2 s) | %ld | %+ld | %.3f | "
+            "%.3f |\n",
+            sum.finished, sum.finished - PAPER_FINISHED, smax, smin);
     fprintf(r, "| finished with S > 0 (housing ended forward) | %ld | %+ld | | |\n", positive,
             positive - PAPER_FINISHED);
     fprintf(r, "| finished with a backward housing motion before the impact | %ld | %+ld | | |\n",
@@ -665,8 +682,8 @@ static MoleStatus report_grid(FILE* r, const char* dir, int jobs, MoleError* err
     mole_grid_deinit(&g);
 
     static const char* const sets[] = {
-        "N=10", "N=20", "N=50", "N=100", "N=200", "gap=10", "gap=30", "gap=40",
-        "t_max=0.05", "t_max=0.059", "t_max=0.06", "t_max=0.1",
+        "N=10",   "N=20",   "N=50",       "N=100",       "N=200",      "gap=10",
+        "gap=30", "gap=40", "t_max=0.05", "t_max=0.059", "t_max=0.06", "t_max=0.1",
     };
     long best_n = -1;
     const char* best = NULL;
@@ -677,20 +694,20 @@ static MoleStatus report_grid(FILE* r, const char* dir, int jobs, MoleError* err
         mole_grid_deinit(&g2);
         if (st != MOLE_OK)
             return st;
-        fprintf(r, "| finished with --set %s | %ld | %+ld | %.3f | %.3f |\n", sets[i],
-                s2.finished, s2.finished - PAPER_FINISHED, s2.max_S / MOLE_MM,
-                s2.min_S / MOLE_MM);
+        fprintf(r, "| finished with --set %s | %ld | %+ld | %.3f | %.3f |\n", sets[i], s2.finished,
+                s2.finished - PAPER_FINISHED, s2.max_S / MOLE_MM, s2.min_S / MOLE_MM);
         if (best_n < 0 || labs(s2.finished - PAPER_FINISHED) < labs(best_n - PAPER_FINISHED))
             best_n = s2.finished, best = sets[i];
     }
-    fprintf(r, "\nClosest: `--set %s` with %ld finished groups. A time limit on the "
-               "integration (the paper: ode45 \"in a given time\") of about 0.059 s gives "
-               "16650, but then the stroke of the Table 3 maximum itself does not finish and "
-               "the grid's maximum falls to about 75 mm, so it contradicts Table 3. A resistance "
-               "N of about 50 N brings the maximum near 124.2 mm but leaves about 20000 groups "
-               "finished. We found no reading that gives 16650, 124.2 and -5.3 together; the "
-               "paper's count is unexplained (it may count a selection its \"algorithm\" made, "
-               "which the paper does not describe).\n\n",
+    fprintf(r,
+            "\nClosest: `--set %s` with %ld finished groups. A time limit on the "
+            "integration (the paper: ode45 \"in a given time\") of about 0.059 s gives "
+            "16650, but then the stroke of the Table 3 maximum itself does not finish and "
+            "the grid's maximum falls to about 75 mm, so it contradicts Table 3. A resistance "
+            "N of about 50 N brings the maximum near 124.2 mm but leaves about 20000 groups "
+            "finished. We found no reading that gives 16650, 124.2 and -5.3 together; the "
+            "paper's count is unexplained (it may count a selection its \"algorithm\" made, "
+            "which the paper does not describe).\n\n",
             best ? best : "?", best_n);
     return MOLE_OK;
 }
@@ -722,15 +739,16 @@ static MoleStatus report_fig6(FILE* r, const char* dir, MoleError* err)
     for (long i = 0; i < k; i++)
         rank += S[i] < t3;
     free(S);
-    fprintf(r, "## 3. Figure 6: every finished group sorted by S\n\n"
-               "`%s` (columns `n` = rank, then the sweep's columns; `molesim sweep --grid paper "
-               "--sort S --out fig6.csv` writes the same rows).\n\n"
-               "| quantity | paper | molesim |\n|---|---:|---:|\n"
-               "| groups plotted (n up to) | %d | %ld |\n"
-               "| smallest S (mm) | %.1f | %.3f |\n| 10th percentile (mm) | | %.3f |\n"
-               "| median (mm) | | %.3f |\n| 90th percentile (mm) | | %.3f |\n"
-               "| largest S (mm) | %.1f | %.3f |\n"
-               "| rank n of the Table 3 maximum point (S = %.3f mm) | %d (last) | %ld |\n\n",
+    fprintf(r,
+            "## 3. Figure 6: every finished group sorted by S\n\n"
+            "`%s` (columns `n` = rank, then the sweep's columns; `molesim sweep --grid paper "
+            "--sort S --out fig6.csv` writes the same rows).\n\n"
+            "| quantity | paper | molesim |\n|---|---:|---:|\n"
+            "| groups plotted (n up to) | %d | %ld |\n"
+            "| smallest S (mm) | %.1f | %.3f |\n| 10th percentile (mm) | | %.3f |\n"
+            "| median (mm) | | %.3f |\n| 90th percentile (mm) | | %.3f |\n"
+            "| largest S (mm) | %.1f | %.3f |\n"
+            "| rank n of the Table 3 maximum point (S = %.3f mm) | %d (last) | %ld |\n\n",
             out, PAPER_FINISHED, k, PAPER_MIN_S, sp.min, sp.p10, sp.median, sp.p90, PAPER_MAX_S,
             sp.max, t3, PAPER_FINISHED, rank + 1);
     return MOLE_OK;
@@ -747,7 +765,9 @@ static MoleStatus report_fig10(FILE* r, const char* dir, int jobs, MoleError* er
     MoleSweepSummary sum;
     MoleStatus st = mole_grid_add_vary(&g, "N=0:600:1", err);
     MoleSweepOptions opt = {.engine_fn = cli_engine_fn(MOLE_ENGINE_ANALYTIC),
-                            .engine = MOLE_ENGINE_ANALYTIC, .jobs = jobs, .out = out,
+                            .engine = MOLE_ENGINE_ANALYTIC,
+                            .jobs = jobs,
+                            .out = out,
                             .scene = "paper"};
     if (st == MOLE_OK)
         st = mole_sweep_run(&g, &opt, &sum, err);
@@ -756,7 +776,8 @@ static MoleStatus report_fig10(FILE* r, const char* dir, int jobs, MoleError* er
         return st;
     /* the shape statements of the paper's text: where S reaches ~0, where the backward
      * displacement peaks and where it returns to 0 */
-    static const int marks[] = {0, 30, 60, 90, 120, 150, 200, 300, 400, 500, 600};
+    static const int marks[] = {0,   5,   10,  15,  30,  60,  90,  120,
+                                150, 200, 250, 300, 400, 450, 500, 600};
     double S_at[601], B_at[601];
     int fin_at[601];
     for (int i = 0; i <= 600; i++)
@@ -785,16 +806,20 @@ static MoleStatus report_fig10(FILE* r, const char* dir, int jobs, MoleError* er
     for (int N = b_peak; N <= 600; N++)
         if (b_zero < 0 && B_at[N] >= -1e-9)
             b_zero = N;
-    fprintf(r, "## 4. Figure 10: S and the largest backward displacement against N\n\n"
-               "`%s` from `molesim sweep --vary N=0:600:1 --out fig10.csv` (the `paper` "
-               "preset = the Table 3 maximum; columns `N_N,S_mm,max_backward_mm`).\n\n"
-               "| N (N) | S (mm) | max backward (mm) | finished |\n|---:|---:|---:|---|\n", out);
+    fprintf(r,
+            "## 4. Figure 10: S and the largest backward displacement against N\n\n"
+            "`%s` from `molesim sweep --vary N=0:600:1 --out fig10.csv` (the `paper` "
+            "preset = the Table 3 maximum; columns `N_N,S_mm,max_backward_mm`).\n\n"
+            "| N (N) | S (mm) | max backward (mm) | finished |\n|---:|---:|---:|---|\n",
+            out);
     for (size_t i = 0; i < sizeof marks / sizeof marks[0]; i++)
         fprintf(r, "| %d | %.3f | %.3f | %s |\n", marks[i], S_at[marks[i]], B_at[marks[i]],
                 fin_at[marks[i]] ? "yes" : "no");
     fputs("\n| statement of the paper | paper | molesim | verdict |\n|---|---:|---:|---|\n", r);
-    fprintf(r, "| S approaches zero (here: abs(S) <= 1%% of S at N = 0) at about | 500 N | %s%d N "
-            "| %s |\n", s_small < 0 ? "beyond 600, not " : "", s_small < 0 ? 600 : s_small,
+    fprintf(r,
+            "| S approaches zero (here: abs(S) <= 1%% of S at N = 0) at about | 500 N | %s%d N "
+            "| %s |\n",
+            s_small < 0 ? "beyond 600, not " : "", s_small < 0 ? 600 : s_small,
             s_small >= 0 && fabs(s_small - 500.0) <= 50 ? "reproduced (within 50 N)" : "miss");
     fprintf(r, "| largest backward displacement at | 60 N | %d N (%.3f mm) | %s |\n", b_peak,
             B_at[b_peak], fabs(b_peak - 60.0) <= 10 ? "reproduced (within 10 N)" : "miss");
@@ -806,7 +831,8 @@ static MoleStatus report_fig10(FILE* r, const char* dir, int jobs, MoleError* er
           "only shrink as N grows (it does, monotonically, from N = 0); a backward displacement "
           "that grows up to 60 N is not a property of this model with a constant N. "
           "The paper's x axis is labelled f in the caption and N in the text; neither reading "
-          "changes this.", r);
+          "changes this.",
+          r);
     int u0 = -1, u1 = -1;
     for (int N = 0; N <= 600; N++) {
         if (u0 < 0 && !fin_at[N])
@@ -815,10 +841,11 @@ static MoleStatus report_fig10(FILE* r, const char* dir, int jobs, MoleError* er
             u1 = N;
     }
     if (u0 >= 0)
-        fprintf(r, " From %d N to %d N the housing slides back and stops before the hammer "
+        fprintf(r,
+                " From %d N to %d N the housing slides back and stops before the hammer "
                 "arrives (unfinished: S is that backward position); from %d N on friction holds "
-                "it still until the impact and S is small and positive.", u0,
-                u1 >= 0 ? u1 - 1 : 600, u1 >= 0 ? u1 : 600);
+                "it still until the impact and S is small and positive.",
+                u0, u1 >= 0 ? u1 - 1 : 600, u1 >= 0 ? u1 : 600);
     fputs("\n\n", r);
     return MOLE_OK;
 }
@@ -840,7 +867,8 @@ int cmd_reproduce(int argc, char** argv)
                 return rc;
         } else {
             return cli_usage_error("reproduce: unknown or incomplete option '%s' (see molesim "
-                                   "reproduce --help)", argv[i]);
+                                   "reproduce --help)",
+                                   argv[i]);
         }
     }
     if (!dir)
@@ -856,10 +884,11 @@ int cmd_reproduce(int argc, char** argv)
         return cli_fail(st, &err);
     double t0 = mole_wall_seconds();
     FILE* r = af.f;
-    fprintf(r, "# molesim %s: reproduction of the seed paper\n\n"
-               "Generated by `molesim reproduce --out %s`. Verdict \"reproduced\" means within "
-               "%.0f%% of the published number (the paper prints 3-4 digits and its ode45 ran "
-               "at the default tolerance).\n\n## 1. Named scenes: Tables 3-5\n\n",
+    fprintf(r,
+            "# molesim %s: reproduction of the seed paper\n\n"
+            "Generated by `molesim reproduce --out %s`. Verdict \"reproduced\" means within "
+            "%.0f%% of the published number (the paper prints 3-4 digits and its ode45 ran "
+            "at the default tolerance).\n\n## 1. Named scenes: Tables 3-5\n\n",
             MOLE_VERSION, dir, 100 * VERDICT_REL);
     int rc = cli_paper_table(r, true);
     if (rc)
@@ -872,10 +901,11 @@ int cmd_reproduce(int argc, char** argv)
     if (st == MOLE_OK)
         st = report_fig10(r, dir, (int)jobs, &err);
     if (st == MOLE_OK) {
-        fprintf(r, "## 5. Plots\n\n<!-- PLOTS: embedded here by the plotting work: "
-                   "`molesim plot fig6 --in %s/fig6.csv` and `molesim plot fig10 --in "
-                   "%s/fig10.csv` -->\n\n_Plots of Figure 6 and Figure 10 will appear here._\n\n"
-                   "---\nAll of the above in %.2f s.\n",
+        fprintf(r,
+                "## 5. Plots\n\n<!-- PLOTS: embedded here by the plotting work: "
+                "`molesim plot fig6 --in %s/fig6.csv` and `molesim plot fig10 --in "
+                "%s/fig10.csv` -->\n\n_Plots of Figure 6 and Figure 10 will appear here._\n\n"
+                "---\nAll of the above in %.2f s.\n",
                 dir, dir, mole_wall_seconds() - t0);
         st = mole_atomic_commit(&af, &err);
     } else {

@@ -49,8 +49,10 @@ static MoleStatus open_shard(Shard* s, MoleError* err)
         !token(s->header, "groups", groups, sizeof groups) ||
         sscanf(sh, "%d/%d", &s->index, &s->count) != 2 ||
         sscanf(rows, "%ld:%ld", &s->lo, &s->hi) != 2 || !mole_parse_long(groups, &s->groups))
-        return mole_error(err, MOLE_ERR_INVALID, "%s: not a shard (its first line has no "
-                          "shard=I/N rows=A:B): written without --shard?", s->path);
+        return mole_error(err, MOLE_ERR_INVALID,
+                          "%s: not a shard (its first line has no "
+                          "shard=I/N rows=A:B): written without --shard?",
+                          s->path);
     if (!fgets(cols, sizeof cols, s->f) || strcmp(cols, mole_sweep_columns()) != 0) {
         size_t n = strlen(cols);
         if (n == 0 || cols[n - 1] != '\n' || strncmp(cols, mole_sweep_columns(), n - 1) != 0 ||
@@ -79,21 +81,22 @@ static MoleStatus copy_rows(Shard* s, FILE* out, MoleError* err)
         long group = strtol(line, &end, 10);
         if (n == 0 || line[n - 1] != '\n' || end == line || *end != ',' || group != want ||
             want >= s->hi)
-            return mole_error(err, MOLE_ERR_INVALID, "%s: row %ld is not group %ld of shard "
-                              "%d/%d: the shard is damaged", s->path, want - s->lo + 1, want,
-                              s->index, s->count);
+            return mole_error(err, MOLE_ERR_INVALID,
+                              "%s: row %ld is not group %ld of shard "
+                              "%d/%d: the shard is damaged",
+                              s->path, want - s->lo + 1, want, s->index, s->count);
         fwrite(line, 1, n, out);
         want++;
     }
     if (want != s->hi)
-        return mole_error(err, MOLE_ERR_INVALID, "%s has %ld of the %ld rows of shard %d/%d: "
-                          "it is not finished", s->path, want - s->lo, s->hi - s->lo, s->index,
-                          s->count);
+        return mole_error(err, MOLE_ERR_INVALID,
+                          "%s has %ld of the %ld rows of shard %d/%d: "
+                          "it is not finished",
+                          s->path, want - s->lo, s->hi - s->lo, s->index, s->count);
     return MOLE_OK;
 }
 
-MoleStatus mole_sweep_merge(const char* const* paths, int count, const char* out,
-                            MoleError* err)
+MoleStatus mole_sweep_merge(const char* const* paths, int count, const char* out, MoleError* err)
 {
     if (count < 1)
         return mole_error(err, MOLE_ERR_INVALID, "merge needs at least one shard file");
@@ -108,12 +111,15 @@ MoleStatus mole_sweep_merge(const char* const* paths, int count, const char* out
     /* the shards must be the pieces of one sweep: same identity, same N, each piece once */
     for (int i = 1; i < count && st == MOLE_OK; i++) {
         if (strcmp(s[i].id, s[0].id) != 0)
-            st = mole_error(err, MOLE_ERR_INVALID, "%s (id=%s) and %s (id=%s) are shards of "
-                            "different sweeps", s[0].path, s[0].id, s[i].path, s[i].id);
+            st = mole_error(err, MOLE_ERR_INVALID,
+                            "%s (id=%s) and %s (id=%s) are shards of "
+                            "different sweeps",
+                            s[0].path, s[0].id, s[i].path, s[i].id);
         else if (s[i].count != s[0].count)
-            st = mole_error(err, MOLE_ERR_INVALID, "%s is shard %d/%d but %s is %d/%d: not the "
-                            "same split", s[0].path, s[0].index, s[0].count, s[i].path,
-                            s[i].index, s[i].count);
+            st = mole_error(err, MOLE_ERR_INVALID,
+                            "%s is shard %d/%d but %s is %d/%d: not the "
+                            "same split",
+                            s[0].path, s[0].index, s[0].count, s[i].path, s[i].index, s[i].count);
     }
     if (st == MOLE_OK) {
         qsort(s, (size_t)count, sizeof *s, by_index);
@@ -122,15 +128,15 @@ MoleStatus mole_sweep_merge(const char* const* paths, int count, const char* out
                 st = mole_error(err, MOLE_ERR_INVALID, "%s and %s are both shard %d/%d",
                                 s[i - 1].path, s[i].path, s[i].index, s[i].count);
             else if (s[i].index != i + 1)
-                st = mole_error(err, MOLE_ERR_INVALID, "shard %d/%d is missing", i + 1,
-                                s[0].count);
+                st = mole_error(err, MOLE_ERR_INVALID, "shard %d/%d is missing", i + 1, s[0].count);
             else if (s[i].lo != (i == 0 ? 0 : s[i - 1].hi))
-                st = mole_error(err, MOLE_ERR_INVALID, "%s: rows %ld:%ld do not follow shard "
-                                "%d", s[i].path, s[i].lo, s[i].hi, i);
+                st = mole_error(err, MOLE_ERR_INVALID,
+                                "%s: rows %ld:%ld do not follow shard "
+                                "%d",
+                                s[i].path, s[i].lo, s[i].hi, i);
         }
         if (st == MOLE_OK && count != s[0].count)
-            st = mole_error(err, MOLE_ERR_INVALID, "shard %d/%d is missing", count + 1,
-                            s[0].count);
+            st = mole_error(err, MOLE_ERR_INVALID, "shard %d/%d is missing", count + 1, s[0].count);
         if (st == MOLE_OK && s[count - 1].hi != s[0].groups)
             st = mole_error(err, MOLE_ERR_INVALID, "the shards cover %ld of %ld groups",
                             s[count - 1].hi, s[0].groups);
@@ -141,8 +147,7 @@ MoleStatus mole_sweep_merge(const char* const* paths, int count, const char* out
     if (st == MOLE_OK) {
         /* the header of one run is the shard's without its place */
         char* cut = strstr(s[0].header, " shard=");
-        fprintf(af.f, "%.*s\n%s\n", (int)(cut - s[0].header), s[0].header,
-                mole_sweep_columns());
+        fprintf(af.f, "%.*s\n%s\n", (int)(cut - s[0].header), s[0].header, mole_sweep_columns());
         for (int i = 0; i < count && st == MOLE_OK; i++)
             st = copy_rows(&s[i], af.f, err);
         if (st == MOLE_OK)

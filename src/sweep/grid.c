@@ -35,15 +35,18 @@ static bool numeric_key(const char* key)
     return false;
 }
 
-MoleStatus mole_grid_add_axis(MoleGrid* g, const char* key, double start, double stop,
-                              double step, MoleError* err)
+MoleStatus mole_grid_add_axis(MoleGrid* g, const char* key, double start, double stop, double step,
+                              MoleError* err)
 {
     if (strcmp(key, "stop") == 0)
-        return mole_error(err, MOLE_ERR_INVALID, "cannot vary 'stop' (it is paper or rest, "
+        return mole_error(err, MOLE_ERR_INVALID,
+                          "cannot vary 'stop' (it is paper or rest, "
                           "not a number)");
     if (!numeric_key(key))
-        return mole_error(err, MOLE_ERR_INVALID, "unknown key '%s' (keys: M0 M1 M2 k0 k1 "
-                          "preload gap mu mu_s N g e t_max)", key);
+        return mole_error(err, MOLE_ERR_INVALID,
+                          "unknown key '%s' (keys: M0 M1 M2 k0 k1 "
+                          "preload gap mu mu_s N g e t_max)",
+                          key);
     if (g->axis_count >= MOLE_GRID_AXES_MAX)
         return mole_error(err, MOLE_ERR_INVALID, "at most %d varied keys", MOLE_GRID_AXES_MAX);
     for (int a = 0; a < g->axis_count; a++)
@@ -97,8 +100,7 @@ MoleStatus mole_grid_add_vary(MoleGrid* g, const char* spec, MoleError* err)
     memcpy(buf, spec, strlen(spec) + 1);
     char* eq = strchr(buf, '=');
     if (!eq || eq == buf)
-        return mole_error(err, MOLE_ERR_INVALID,
-                          "--vary '%s': expected KEY=START:STOP:STEP", spec);
+        return mole_error(err, MOLE_ERR_INVALID, "--vary '%s': expected KEY=START:STOP:STEP", spec);
     *eq = '\0';
     int colons = 0;
     for (const char* c = eq + 1; *c; c++)
@@ -129,12 +131,15 @@ MoleStatus mole_grid_add_paper(MoleGrid* g, MoleError* err)
     static const struct {
         const char* key;
         double start, stop, step;
-    } axes[] = {{"M0", 0.1, 1.1, 0.2}, {"M1", 0.1, 1.1, 0.2}, {"M2", 0.1, 1.1, 0.2},
-                {"k0", 0.5, 9.5, 1.0}, {"k1", 0.5, 9.5, 1.0}};
+    } axes[] = {{"M0", 0.1, 1.1, 0.2},
+                {"M1", 0.1, 1.1, 0.2},
+                {"M2", 0.1, 1.1, 0.2},
+                {"k0", 0.5, 9.5, 1.0},
+                {"k1", 0.5, 9.5, 1.0}};
     for (size_t i = 0; i < sizeof axes / sizeof axes[0]; i++) {
         MoleError e2 = {{0}};
-        MoleStatus st = mole_grid_add_axis(g, axes[i].key, axes[i].start, axes[i].stop,
-                                           axes[i].step, &e2);
+        MoleStatus st =
+            mole_grid_add_axis(g, axes[i].key, axes[i].start, axes[i].stop, axes[i].step, &e2);
         if (st != MOLE_OK)
             return mole_error(err, st, "--grid paper: %s", e2.msg);
     }
@@ -197,8 +202,8 @@ uint64_t mole_grid_identity(const MoleGrid* g, MoleEngine engine)
     h = fnv(h, "molesim " MOLE_VERSION " sweep engine=");
     h = fnv(h, mole_engine_name(engine));
     const MoleParams* p = &g->base;
-    const double si[] = {p->M0, p->M1, p->M2, p->k0, p->k1, p->preload, p->gap, p->mu,
-                         p->mu_s, p->N, p->g, p->e, p->t_max};
+    const double si[] = {p->M0, p->M1,   p->M2, p->k0, p->k1, p->preload, p->gap,
+                         p->mu, p->mu_s, p->N,  p->g,  p->e,  p->t_max};
     for (size_t i = 0; i < sizeof si / sizeof si[0]; i++) {
         snprintf(buf, sizeof buf, ";%.17g", si[i]);
         h = fnv(h, buf);
@@ -206,8 +211,7 @@ uint64_t mole_grid_identity(const MoleGrid* g, MoleEngine engine)
     snprintf(buf, sizeof buf, ";stop=%d;resistance=%d", (int)p->stop, p->resistance.count);
     h = fnv(h, buf);
     for (int i = 0; i < p->resistance.count; i++) {
-        snprintf(buf, sizeof buf, ";%.17g,%.17g", p->resistance.depth[i],
-                 p->resistance.force[i]);
+        snprintf(buf, sizeof buf, ";%.17g,%.17g", p->resistance.depth[i], p->resistance.force[i]);
         h = fnv(h, buf);
     }
     for (int a = 0; a < g->axis_count; a++) {

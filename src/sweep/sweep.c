@@ -21,13 +21,22 @@
 
 /* the parameter columns, in MOLE_PARAM_KEYS order without `stop` (always the paper rule in
  * the engines that sweep) */
-static const char* const PARAM_KEYS[] = {"M0", "M1", "M2", "k0", "k1", "preload", "gap",
-                                         "mu", "mu_s", "N", "g", "e", "t_max"};
+static const char* const PARAM_KEYS[] = {"M0", "M1",   "M2", "k0", "k1", "preload", "gap",
+                                         "mu", "mu_s", "N",  "g",  "e",  "t_max"};
 #define PARAM_COUNT 13
 
 /* column positions in a row */
-enum { COL_GROUP = 0, COL_FINISHED = 1 + PARAM_COUNT, COL_END, COL_S, COL_BACK, COL_IMPACT,
-       COL_VMAX, COL_IMPACTS, COL_COUNT };
+enum {
+    COL_GROUP = 0,
+    COL_FINISHED = 1 + PARAM_COUNT,
+    COL_END,
+    COL_S,
+    COL_BACK,
+    COL_IMPACT,
+    COL_VMAX,
+    COL_IMPACTS,
+    COL_COUNT
+};
 
 const char* mole_sweep_columns(void)
 {
@@ -105,8 +114,8 @@ void sweep_fold(MoleSweepSummary* sum, const ChunkHead* h)
 }
 
 /* formats one row into p; returns the end */
-static char* format_row(RowCache* cache, char* p, long group, const MoleParams* prm,
-                        MoleStatus st, const MoleStroke* s, char** s_field)
+static char* format_row(RowCache* cache, char* p, long group, const MoleParams* prm, MoleStatus st,
+                        const MoleStroke* s, char** s_field)
 {
     p += sprintf(p, "%ld", group);
     for (int k = 0; k < PARAM_COUNT; k++) {
@@ -137,8 +146,7 @@ static char* format_row(RowCache* cache, char* p, long group, const MoleParams* 
     return p;
 }
 
-void sweep_compute_chunk(const SweepCtx* ctx, RowCache* cache, long c, char* buf,
-                         ChunkHead* head)
+void sweep_compute_chunk(const SweepCtx* ctx, RowCache* cache, long c, char* buf, ChunkHead* head)
 {
     head_init(head);
     long g0 = ctx->lo + c * ctx->chunk;
@@ -182,16 +190,15 @@ static void draw_progress(SweepSink* s, bool last)
     long fresh = s->done - s->sum->resumed;
     double rate = fresh > 0 ? (double)fresh / (now - s->t0) : 0.0;
     double left = rate > 0 ? (double)(s->total - s->done) / rate : 0.0;
-    fprintf(stderr, "\rsweep: %ld/%ld groups, %.0f groups/s, %.1f s left   %s", s->done,
-            s->total, rate, left, last ? "\n" : "");
+    fprintf(stderr, "\rsweep: %ld/%ld groups, %.0f groups/s, %.1f s left   %s", s->done, s->total,
+            rate, left, last ? "\n" : "");
     fflush(stderr);
 }
 
 MoleStatus sweep_sink_emit(SweepSink* s, const char* bytes, const ChunkHead* h, MoleError* err)
 {
     if (s->f && h->bytes > 0 && fwrite(bytes, 1, h->bytes, s->f) != h->bytes)
-        return mole_error(err, MOLE_ERR_IO, "cannot write the sweep's rows: %s",
-                          strerror(errno));
+        return mole_error(err, MOLE_ERR_IO, "cannot write the sweep's rows: %s", strerror(errno));
     sweep_fold(s->sum, h);
     s->done += h->rows;
     if (s->progress)
@@ -354,13 +361,13 @@ static MoleStatus run_forked(const SweepCtx* ctx, int jobs, SweepSink* sink, Mol
             if (WIFSIGNALED(status))
                 st = mole_error(err, MOLE_ERR_DIVERGED,
                                 "worker %d died of signal %d at group %ld; the rows before it "
-                                "are kept: rerun the same command to continue", w,
-                                WTERMSIG(status), g);
+                                "are kept: rerun the same command to continue",
+                                w, WTERMSIG(status), g);
             else
                 st = mole_error(err, MOLE_ERR_DIVERGED,
                                 "worker %d stopped (exit %d) at group %ld; rerun the same "
-                                "command to continue", w,
-                                WIFEXITED(status) ? WEXITSTATUS(status) : -1, g);
+                                "command to continue",
+                                w, WIFEXITED(status) ? WEXITSTATUS(status) : -1, g);
             break;
         }
         st = h.status < 0 ? fatal_from_worker(&h, buf, err) : sweep_sink_emit(sink, buf, &h, err);
@@ -387,9 +394,11 @@ static void header_line(const MoleGrid* g, const MoleSweepOptions* opt, uint64_t
 {
     char grid[2048];
     mole_grid_describe(g, grid, sizeof grid);
-    int n = snprintf(buf, size, "# molesim %s sweep scene=%s engine=%s grid=%s groups=%ld "
-                     "id=%016" PRIx64, MOLE_VERSION, opt->scene ? opt->scene : "paper",
-                     mole_engine_name(opt->engine), grid[0] ? grid : "none", g->groups, id);
+    int n = snprintf(buf, size,
+                     "# molesim %s sweep scene=%s engine=%s grid=%s groups=%ld "
+                     "id=%016" PRIx64,
+                     MOLE_VERSION, opt->scene ? opt->scene : "paper", mole_engine_name(opt->engine),
+                     grid[0] ? grid : "none", g->groups, id);
     if (opt->shard_count > 0 && n > 0 && (size_t)n < size)
         snprintf(buf + n, size - (size_t)n, " shard=%d/%d rows=%ld:%ld", opt->shard_index,
                  opt->shard_count, lo, hi);
@@ -479,12 +488,12 @@ static FileCheck check_header(FILE* f, const char* header)
     if (!header_token(header, "id", b, sizeof b) || strcmp(a, b) != 0)
         return FILE_OTHER;
     /* a shard's place is part of what it computes */
-    bool sa = header_token(line, "shard", a, sizeof a), sb = header_token(header, "shard", b,
-                                                                            sizeof b);
+    bool sa = header_token(line, "shard", a, sizeof a),
+         sb = header_token(header, "shard", b, sizeof b);
     if (sa != sb || (sa && strcmp(a, b) != 0))
         return FILE_OTHER;
-    if (!fgets(col, sizeof col, f) || strncmp(col, mole_sweep_columns(),
-                                              strlen(mole_sweep_columns())) != 0)
+    if (!fgets(col, sizeof col, f) ||
+        strncmp(col, mole_sweep_columns(), strlen(mole_sweep_columns())) != 0)
         return FILE_FOREIGN;
     return FILE_MATCH;
 }
@@ -494,10 +503,14 @@ static MoleStatus refuse(MoleError* err, const char* path, FileCheck c, const ch
     char id[64] = "?";
     header_token(header, "id", id, sizeof id);
     if (c == FILE_FOREIGN)
-        return mole_error(err, MOLE_ERR_INVALID, "%s exists and is not a molesim sweep file; "
-                          "remove it or choose another --out", path);
-    return mole_error(err, MOLE_ERR_INVALID, "%s holds a different sweep (this command is "
-                      "id=%s); remove it or choose another --out", path, id);
+        return mole_error(err, MOLE_ERR_INVALID,
+                          "%s exists and is not a molesim sweep file; "
+                          "remove it or choose another --out",
+                          path);
+    return mole_error(err, MOLE_ERR_INVALID,
+                      "%s holds a different sweep (this command is "
+                      "id=%s); remove it or choose another --out",
+                      path, id);
 }
 
 /* an open output: the .part file under lock, positioned after its last good row */
@@ -528,9 +541,10 @@ static int output_open(const char* path, const char* header, long lo, long hi, O
         int extra = fgetc(done);
         fclose(done);
         if ((long)h.rows != hi - lo || extra != EOF)
-            return mole_error(err, MOLE_ERR_INVALID, "%s holds this sweep but is damaged "
-                              "(%u of %ld rows readable); remove it to recompute", path, h.rows,
-                              hi - lo);
+            return mole_error(err, MOLE_ERR_INVALID,
+                              "%s holds this sweep but is damaged "
+                              "(%u of %ld rows readable); remove it to recompute",
+                              path, h.rows, hi - lo);
         sweep_fold(sum, &h);
         sum->resumed = h.rows;
         return 1;
@@ -544,8 +558,10 @@ static int output_open(const char* path, const char* header, long lo, long hi, O
     if (lockf(o->fd, F_TLOCK, 0) != 0) {
         close(o->fd);
         o->fd = -1;
-        return mole_error(err, MOLE_ERR_INVALID, "%s is being written by another molesim "
-                          "(locked); wait for it or choose another --out", o->part);
+        return mole_error(err, MOLE_ERR_INVALID,
+                          "%s is being written by another molesim "
+                          "(locked); wait for it or choose another --out",
+                          o->part);
     }
     o->f = fdopen(o->fd, "r+");
     if (!o->f) {
@@ -703,9 +719,13 @@ MoleStatus mole_sweep_run(const MoleGrid* g, const MoleSweepOptions* opt, MoleSw
         jobs = ctx.nchunks > 0 ? (int)ctx.nchunks : 1;
     sum->jobs = jobs;
 
-    SweepSink sink = {.f = opt->out ? o.f : opt->stream, .sum = sum, .total = hi - lo,
-                      .done = sum->resumed, .progress = opt->progress && rank == 0,
-                      .t0 = t0, .last_draw = 0};
+    SweepSink sink = {.f = opt->out ? o.f : opt->stream,
+                      .sum = sum,
+                      .total = hi - lo,
+                      .done = sum->resumed,
+                      .progress = opt->progress && rank == 0,
+                      .t0 = t0,
+                      .last_draw = 0};
     if (ctx.nchunks == 0)
         st = MOLE_OK;
     else if (mpi)
@@ -759,9 +779,7 @@ int mole_sweep_mpi_init(int* argc, char*** argv, int* rank)
     *rank = 0;
     return 1;
 }
-void mole_sweep_mpi_finalize(void)
-{
-}
+void mole_sweep_mpi_finalize(void) {}
 bool mole_sweep_mpi_built(void)
 {
     return false;

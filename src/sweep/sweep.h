@@ -25,7 +25,7 @@
 #include "model/model.h"
 
 #define MOLE_GRID_AXES_MAX 16
-#define MOLE_GRID_VALUES_MAX 10000000L  /* values on one axis: beyond is a typo */
+#define MOLE_GRID_VALUES_MAX 10000000L   /* values on one axis: beyond is a typo */
 #define MOLE_GRID_GROUPS_MAX 4000000000L /* groups in a grid: beyond is a typo */
 
 /* one axis of a grid, in the edge units of its key (design.md 4: kg, N/mm, mm, N, ...) */
@@ -50,8 +50,8 @@ void mole_grid_deinit(MoleGrid* g); /* frees the axis values; g may be NULL */
 /* adds an axis (edge units). MOLE_ERR_INVALID with a one-line message for an unknown or
  * non-numeric key, a key varied twice, step <= 0, stop before start, a value outside the key's
  * range, or too many values or groups */
-MoleStatus mole_grid_add_axis(MoleGrid* g, const char* key, double start, double stop,
-                              double step, MoleError* err);
+MoleStatus mole_grid_add_axis(MoleGrid* g, const char* key, double start, double stop, double step,
+                              MoleError* err);
 /* the same from the text of `--vary KEY=START:STOP:STEP` */
 MoleStatus mole_grid_add_vary(MoleGrid* g, const char* spec, MoleError* err);
 /* the paper's grid (seed Table 2): M0, M1, M2 = 0.1:1.1:0.2 kg, k0, k1 = 0.5:9.5:1 N/mm */
@@ -71,34 +71,34 @@ uint64_t mole_grid_identity(const MoleGrid* g, MoleEngine engine);
 /* ---- running a sweep ---------------------------------------------------------------------- */
 
 typedef struct MoleSweepOptions {
-    MoleEngineFn engine_fn;  /* required */
-    MoleEngine engine;       /* for the header and the identity */
-    MoleRunOptions run;      /* dt, rtol, atol of the engine; run.traj must be NULL */
-    int jobs;                /* worker processes; 0 = every online core; 1 = in-process */
-    int shard_index;         /* 1-based I of --shard I/N; 0 = the whole grid */
-    int shard_count;         /* N of --shard I/N; 0 = the whole grid */
-    const char* out;         /* CSV path (resumable, atomic); NULL = write to `stream` */
-    FILE* stream;            /* rows go here when out is NULL (not resumable); NULL with
-                                out NULL = compute the summary only */
-    const char* scene;       /* scene name for the header comment; NULL = "paper" */
-    bool progress;           /* progress lines on stderr (callers pass isatty(2)) */
-    bool use_mpi;            /* split over MPI ranks (mole_sweep_mpi_init returned > 1) */
+    MoleEngineFn engine_fn; /* required */
+    MoleEngine engine;      /* for the header and the identity */
+    MoleRunOptions run;     /* dt, rtol, atol of the engine; run.traj must be NULL */
+    int jobs;               /* worker processes; 0 = every online core; 1 = in-process */
+    int shard_index;        /* 1-based I of --shard I/N; 0 = the whole grid */
+    int shard_count;        /* N of --shard I/N; 0 = the whole grid */
+    const char* out;        /* CSV path (resumable, atomic); NULL = write to `stream` */
+    FILE* stream;           /* rows go here when out is NULL (not resumable); NULL with
+                               out NULL = compute the summary only */
+    const char* scene;      /* scene name for the header comment; NULL = "paper" */
+    bool progress;          /* progress lines on stderr (callers pass isatty(2)) */
+    bool use_mpi;           /* split over MPI ranks (mole_sweep_mpi_init returned > 1) */
 } MoleSweepOptions;
 
 typedef struct MoleSweepSummary {
-    long groups;        /* rows of this run (the shard's range with --shard) */
-    long first_group;   /* index of the first row (shard start) */
-    long finished;      /* groups that finished the paper's three phases */
-    long failed;        /* groups whose engine failed (diverged, limit): end column says */
-    long max_group;     /* group of the largest S among finished groups; -1 when none */
-    long min_group;     /* group of the smallest S among finished groups; -1 when none */
-    double max_S, min_S;/* m */
-    long resumed;       /* rows kept from an earlier interrupted run of the same command */
-    bool already_done;  /* OUT already held the complete result: nothing was recomputed */
-    int jobs;           /* workers (or MPI ranks) used */
-    double wall_s;      /* s, wall time of this call */
-    uint64_t id;        /* mole_grid_identity */
-    bool is_root;       /* false on MPI ranks other than 0 (they print nothing) */
+    long groups;         /* rows of this run (the shard's range with --shard) */
+    long first_group;    /* index of the first row (shard start) */
+    long finished;       /* groups that finished the paper's three phases */
+    long failed;         /* groups whose engine failed (diverged, limit): end column says */
+    long max_group;      /* group of the largest S among finished groups; -1 when none */
+    long min_group;      /* group of the smallest S among finished groups; -1 when none */
+    double max_S, min_S; /* m */
+    long resumed;        /* rows kept from an earlier interrupted run of the same command */
+    bool already_done;   /* OUT already held the complete result: nothing was recomputed */
+    int jobs;            /* workers (or MPI ranks) used */
+    double wall_s;       /* s, wall time of this call */
+    uint64_t id;         /* mole_grid_identity */
+    bool is_root;        /* false on MPI ranks other than 0 (they print nothing) */
 } MoleSweepSummary;
 
 /* runs the grid (or its shard) and writes the CSV. Rows are byte-identical whatever the
@@ -119,8 +119,7 @@ int mole_sweep_cores(void);
 /* joins the shard files of one sweep (any order) into the file a single run writes, checking
  * that they carry the same identity and shard count, that every shard is there once and
  * complete. Atomic. */
-MoleStatus mole_sweep_merge(const char* const* shards, int count, const char* out,
-                            MoleError* err);
+MoleStatus mole_sweep_merge(const char* const* shards, int count, const char* out, MoleError* err);
 
 /* Figure 6: the finished rows of a complete sweep file sorted by S (ascending; ties in grid
  * order) with a rank column `n` (1-based) in front. Holds the finished rows in memory. */

@@ -14,7 +14,7 @@
  * configuration error (unsupported engine option, invalid group) and the payload is the
  * message instead of rows */
 typedef struct ChunkHead {
-    uint32_t bytes;    /* payload length */
+    uint32_t bytes; /* payload length */
     uint32_t rows;
     int32_t status;
     uint32_t finished;
@@ -29,9 +29,9 @@ typedef struct ChunkHead {
 typedef struct SweepCtx {
     const MoleGrid* grid;
     const MoleSweepOptions* opt;
-    long lo, hi;   /* group range of this run: [lo, hi) */
-    long chunk;    /* groups per chunk */
-    long nchunks;  /* chunks covering [lo, hi) */
+    long lo, hi;  /* group range of this run: [lo, hi) */
+    long chunk;   /* groups per chunk */
+    long nchunks; /* chunks covering [lo, hi) */
 } SweepCtx;
 
 /* per-worker formatting state (a cache of the printed parameter columns) */
@@ -42,8 +42,7 @@ typedef struct RowCache {
 } RowCache;
 
 /* computes chunk c into buf (capacity >= chunk * SWEEP_ROW_MAX) and fills head */
-void sweep_compute_chunk(const SweepCtx* ctx, RowCache* cache, long c, char* buf,
-                         ChunkHead* head);
+void sweep_compute_chunk(const SweepCtx* ctx, RowCache* cache, long c, char* buf, ChunkHead* head);
 
 /* folds a chunk's statistics into the summary, in grid order (earliest wins ties) */
 void sweep_fold(MoleSweepSummary* sum, const ChunkHead* h);
@@ -51,9 +50,9 @@ void sweep_fold(MoleSweepSummary* sum, const ChunkHead* h);
 /* where rows go in the writing process: the sink writes payloads, folds statistics and draws
  * progress */
 typedef struct SweepSink {
-    FILE* f;            /* NULL: rows are dropped (summary only) */
+    FILE* f; /* NULL: rows are dropped (summary only) */
     MoleSweepSummary* sum;
-    long total, done;   /* groups of the run, groups written (this call + resumed) */
+    long total, done; /* groups of the run, groups written (this call + resumed) */
     bool progress;
     double t0, last_draw;
 } SweepSink;

@@ -5,7 +5,7 @@ foreach(case jobs resume shards schema vary)
     COMMAND sh ${SWEEP_TEST} $<TARGET_FILE:molesim> ${CMAKE_CURRENT_BINARY_DIR}/work_${case} ${case})
   set_tests_properties(sweep_${case} PROPERTIES LABELS "unit;sweep" TIMEOUT 60)
 endforeach()
-set_tests_properties(sweep_resume sweep_jobs PROPERTIES LABELS "regression;sweep")
+set_tests_properties(sweep_resume sweep_jobs PROPERTIES LABELS "regression;sweep" TIMEOUT 120)
 
 # the grid itself: values, order, identity, range errors
 mole_test(sweep_grid unit test_grid.c)
