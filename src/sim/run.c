@@ -209,8 +209,13 @@ MoleStatus mole_ode_run_config(const MoleParams* p, const MoleRunOptions* opt,
     d.prev.t = 0;
     budget(&d, d.prev.y, d.prev.extra);
     d.prev.extra[COL_BALANCE] = 0;
-    if (d.traj && d.traj->count == 0 && mole_traj_next_time(d.traj) <= 0)
-        mole_traj_push(d.traj, 0, d.prev.y, NULL);
+    if (d.traj && d.traj->count == 0 && mole_traj_next_time(d.traj) <= 0) {
+        double ex[MOLE_TRAJ_MAX_EXTRA] = {0};
+        for (int c = 0; c < COL_COUNT; c++)
+            if (d.col[c] >= 0)
+                ex[d.col[c]] = d.prev.extra[c];
+        mole_traj_push(d.traj, 0, d.prev.y, ex);
+    }
     bool free_housing = !(friction_force(p, p->mu_s, 0) > 0);
     long ccd0 = ode_ccd_calls();
 

@@ -209,9 +209,9 @@ double ode_sim_spring_energy(const OdeSim* s, const double x[3])
     return e;
 }
 
-/* the near callback: context through data (no file-scope state). Makes the contact joints of
- * the two pairs the collide bits let through, in a fixed body order so the feedback reads
- * as the force on the housing (bar) and on the hammer (anvil). */
+/* the near callback: context through data (no file-scope state). Collects the contacts of
+ * the two pairs the collide bits let through, in a fixed geom order so the normals point
+ * from the bar into the housing and from the anvil into the hammer. */
 static void near_callback(void* data, dGeomID o1, dGeomID o2)
 {
     OdeSim* s = data;
@@ -219,20 +219,8 @@ static void near_callback(void* data, dGeomID o1, dGeomID o2)
     if ((o1 == s->tube && o2 == s->bar) || (o1 == s->bar && o2 == s->tube)) {
         int n = dCollide(s->tube, s->bar, BAR_CONTACTS_MAX, cg, sizeof cg[0]);
         for (int i = 0; i < n && s->bar_count < BAR_CONTACTS_MAX; i++) {
-            dContact c;
-            memset(&c, 0, sizeof c);
-            c.geom = cg[i];
-            /* Coulomb friction of the housing on the bar: a friction pyramid with mu a
-             * coefficient of this contact's normal force (dContactApprox1) */
-            c.surface.mode = dContactApprox1 | dContactSoftCFM;
-            c.surface.mu = s->mu_now;
-            c.surface.soft_cfm = BAR_CFM;
-            dJointID j = dJointCreateContact(s->world, s->contact_group, &c);
-            dJointAttach(j, s->body[B_HOUSING], 0);
-            dJointSetFeedback(j, &s->bar_fb[s->bar_count]);
-            s->bar_joint[s->bar_count++] = j;
+            s->bar_geom[s->bar_count++] = cg[i];
             s->bar_depth = fmax(s->bar_depth, cg[i].depth);
-            s->contacts++;
         }
         return;
     }
@@ -243,20 +231,45 @@ static void near_callback(void* data, dGeomID o1, dGeomID o2)
         /* coaxial flat faces give a ring of 8 points; the slider already locks every other
          * degree of freedom, so one contact on the axis with the deepest overlap is the same
          * constraint without 7 redundant rows (those need CFM, and CFM costs energy) */
-        dContact c;
-        memset(&c, 0, sizeof c);
-        c.geom = cg[0];
-        c.geom.depth = 0;
+        dContactGeom c = cg[0];
         double pos[3] = {0, 0, 0};
+        c.depth = 0;
         for (int i = 0; i < n; i++) {
             for (int k = 0; k < 3; k++)
                 pos[k] += cg[i].pos[k] / n;
-            c.geom.depth = fmax(c.geom.depth, cg[i].depth);
+            c.depth = fmax(c.depth, cg[i].depth);
         }
         for (int k = 0; k < 3; k++)
-            c.geom.pos[k] = pos[k];
-        c.geom.g1 = s->hammer_geom;
-        c.geom.g2 = s->anvil;
+            c.pos[k] = pos[k];
+        s->anvil_geom = c;
+        s->anvil_found = true;
+        s->anvil_depth = c.depth;
+    }
+}
+
+/* the contact joints of this step. `weight` scales the friction limits like the spring
+ * kick (see ode_sim_step): mu is a coefficient of this step's normal impulse, which carries
+ * a full step of gravity, so mu weight gives the friction a leapfrog kick of its own. */
+static void make_contacts(OdeSim* s, double mu, double weight)
+{
+    for (int i = 0; i < s->bar_count; i++) {
+        dContact c;
+        memset(&c, 0, sizeof c);
+        c.geom = s->bar_geom[i];
+        /* Coulomb friction of the housing on the bar: a friction pyramid with mu a
+         * coefficient of this contact's normal force (dContactApprox1) */
+        c.surface.mode = dContactApprox1 | dContactSoftCFM;
+        c.surface.mu = mu * weight;
+        c.surface.soft_cfm = BAR_CFM;
+        dJointID j = dJointCreateContact(s->world, s->contact_group, &c);
+        dJointAttach(j, s->body[B_HOUSING], 0);
+        dJointSetFeedback(j, &s->bar_fb[i]);
+        s->contacts++;
+    }
+    if (s->anvil_found) {
+        dContact c;
+        memset(&c, 0, sizeof c);
+        c.geom = s->anvil_geom;
         /* seed eq. (4) with restitution e: bounce e of the normal approach speed, no friction
          * on the face (mu = 0 makes no friction rows) */
         c.surface.mode = dContactBounce | dContactSoftCFM;
@@ -271,8 +284,6 @@ static void near_callback(void* data, dGeomID o1, dGeomID o2)
         dJointID j = dJointCreateContact(s->world, s->contact_group, &c);
         dJointAttach(j, s->body[B_HAMMER], s->body[B_HOUSING]);
         dJointSetFeedback(j, &s->anvil_fb);
-        s->anvil_joint = j;
-        s->anvil_depth = c.geom.depth;
         s->contacts++;
     }
 }
@@ -321,8 +332,7 @@ static void model_accel(const OdeSim* s, const double x[3], const double u[3], d
     double c = ode_sim_compression(s, x);
     double ff = (c > 0 && !s->force_spring_dropped && !s->springs_off) ? p->k1 * c : 0.0;
     double f[3] = {-fb - ff, ff, fb};
-    for (int i = 0; i < 3; i++)
-        f[i] += m[i] * s->ext_accel;
+    f[B_HOUSING] += m[B_HOUSING] * s->ext_accel;
     /* seed eq. (1)-(3): the housing slides against f, or sticks while the push is below */
     double fr_k = p->mu * (p->g * (m[0] + m[1] + m[2]) + mole_resistance_at(p, x[B_HOUSING]));
     double fr_s = p->mu_s * (p->g * (m[0] + m[1] + m[2]) + mole_resistance_at(p, x[B_HOUSING]));
@@ -349,14 +359,11 @@ void ode_sim_step(OdeSim* s, double h, OdeStepInfo* info)
     /* static friction while the housing holds still, kinetic while it slides */
     bool stuck = fabs(u[B_HOUSING]) < SIM_V_STUCK;
     double mu = stuck ? p->mu_s : p->mu;
-    s->mu_now = mu;
-    if (s->motor)
-        dJointSetLMotorParam(s->motor, dParamFMax, mu * mole_resistance_at(p, x[B_HOUSING]));
 
     /* collision pass */
     s->bar_count = 0;
     s->bar_depth = 0;
-    s->anvil_joint = NULL;
+    s->anvil_found = false;
     s->anvil_depth = 0;
     dSpaceCollide(s->space, s, near_callback);
 
@@ -368,8 +375,8 @@ void ode_sim_step(OdeSim* s, double h, OdeStepInfo* info)
      * this the bounce mixes velocities half a step apart and friction of a whole step is
      * shared by the hammer: an O(dt) error in the housing's launch speed (measured 7e-4 m/s
      * at dt 5e-5 on the Table 3 maximum). The next step restarts with a half kick. */
-    bool impulse = !s->naive && s->anvil_joint && !s->anvil_prev;
-    s->anvil_prev = s->anvil_joint != NULL;
+    bool impulse = !s->naive && s->anvil_found && !s->anvil_prev;
+    s->anvil_prev = s->anvil_found;
     if (impulse) {
         double a[3];
         model_accel(s, x, u, a);
@@ -385,7 +392,7 @@ void ode_sim_step(OdeSim* s, double h, OdeStepInfo* info)
      * then exchanges momentum at the right instant instead of up to one step late, which
      * would shift the whole phase 3 by O(dt). The hammer flies free (its spring is
      * released), so its closing speed over the step is known. */
-    if (!s->naive && !s->hammer_out && !s->anvil_joint && !impulse) {
+    if (!s->naive && !s->hammer_out && !s->anvil_found && !impulse) {
         double gap = anvil_gap(s);
         double w = u[B_HAMMER] - u[B_HOUSING];
         double c = ode_sim_compression(s, x);
@@ -406,17 +413,21 @@ void ode_sim_step(OdeSim* s, double h, OdeStepInfo* info)
     /* leapfrog weight: dWorldStep kicks v by h F / m, then drifts x by h v. Read with v at
      * the half steps this is Stoermer-Verlet if the kick is (h_prev + h)/2 F / m, which
      * makes the first kick a half kick (h_prev = 0, from v = 0 at release) and keeps second
-     * order across the shortened steps. Constraint forces (contacts, friction, motor) act
-     * on velocities and are left to the LCP. */
+     * order across the shortened steps. The friction limits (bar contacts, regolith
+     * motor) get the same weight: a sliding housing then feels a leapfrog kick of f too
+     * (measured: without it S converged at first order, the restart after the impact
+     * taking a full step of friction), and a housing held still by friction is held. The
+     * impulse sub-step has weight 0: the impact alone. */
     double kick = s->naive ? 1.0 : impulse ? 0.0 : 0.5 * (s->h_prev + h) / h;
+    make_contacts(s, mu, kick);
+    if (s->motor)
+        dJointSetLMotorParam(s->motor, dParamFMax,
+                             mu * kick * mole_resistance_at(p, x[B_HOUSING]));
     apply_springs(s, x, kick);
     if (s->hammer_out)
         dBodyAddForce(s->body[B_HOUSING], 0, 0, -p->M1 * p->g); /* the hammer's weight */
-    if (s->ext_accel != 0) {
-        double mass[3] = {p->M0, p->M1, p->M2};
-        for (int i = 0; i < 3; i++)
-            dBodyAddForce(s->body[i], mass[i] * s->ext_accel * kick, 0, 0);
-    }
+    if (s->ext_accel != 0)
+        dBodyAddForce(s->body[B_HOUSING], p->M2 * s->ext_accel * kick, 0, 0);
 
     dWorldStep(s->world, h);
 
@@ -431,7 +442,7 @@ void ode_sim_step(OdeSim* s, double h, OdeStepInfo* info)
     info->h = h;
     info->friction_work = fx * (x2_after - x2_before);
     info->bar_depth = s->bar_depth;
-    if (s->anvil_joint) {
+    if (s->anvil_found) {
         info->anvil_contact = true;
         info->anvil_depth = s->anvil_depth;
         info->anvil_impulse = s->anvil_fb.f2[0] * h;

@@ -15,7 +15,7 @@
 
 /* the default step: the largest that keeps |dS| < 1% |S| + 0.01 mm against the exact engine
  * on the named scenes and on the random groups of Table 2's ranges (README "ODE engine") */
-#define MOLE_ODE_DEFAULT_DT 5e-5 /* s */
+#define MOLE_ODE_DEFAULT_DT 1e-4 /* s */
 
 /* runs one stroke (MoleEngineFn shape). opt may be NULL; opt->dt overrides the step,
  * opt->traj (not owned) receives the standard columns plus the extra ones named

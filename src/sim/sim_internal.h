@@ -47,17 +47,18 @@ typedef struct OdeSim {
     dGeomID bar, tube, anvil, plug, supp_geom, hammer_geom;
     dJointID slider[2]; /* suppressor and hammer on the housing's axis */
     dJointID motor;     /* regolith: world linear motor on the housing, NULL when N = 0 */
-    /* contact joints made by the near callback in this step, with their force feedback */
+    /* contacts found by the near callback in this step (joints are made from them once the
+     * step's length is known), with the joints' force feedback */
     int bar_count;
-    dJointID bar_joint[BAR_CONTACTS_MAX];
+    dContactGeom bar_geom[BAR_CONTACTS_MAX];
     dJointFeedback bar_fb[BAR_CONTACTS_MAX];
     double bar_depth;
-    dJointID anvil_joint;
+    bool anvil_found;
+    dContactGeom anvil_geom;
     dJointFeedback anvil_fb;
     dJointFeedback motor_fb;
     double anvil_depth;
     bool anvil_prev;     /* a hammer-anvil contact in the previous step */
-    double mu_now;       /* friction coefficient of the bar contacts in this step */
     /* state kept between steps */
     double x_start[3];   /* m, world x of each body at release */
     double rel_start[2]; /* m, axis offset of suppressor and hammer from the housing at release */
@@ -66,7 +67,7 @@ typedef struct OdeSim {
     bool force_spring_dropped; /* paper rule: dropped at its free length, never re-engages */
     bool hammer_out;     /* paper rule after the impact (seed eq. 5): the hammer has left */
     double hammer_x, hammer_v, hammer_t; /* its world x (m), speed (m/s) and time (s) then */
-    double ext_accel;    /* m/s^2 along +x on every body: test hook for friction tests */
+    double ext_accel;    /* m/s^2 along +x on the housing: test hook for friction tests */
     bool springs_off;    /* test hook: no spring forces at all */
     long contacts;
     long short_steps;

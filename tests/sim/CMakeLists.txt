@@ -1,0 +1,14 @@
+# ODE engine tests (issue 4). They include src/sim internals on purpose and so see ODE.
+pkg_check_modules(ODE_T REQUIRED IMPORTED_TARGET ode)
+
+mole_test(test_ode_physics physics test_ode_physics.c)
+target_link_libraries(test_ode_physics PRIVATE mole_sim mole_analytic PkgConfig::ODE_T)
+
+mole_test(test_ode_regression regression test_ode_regression.c)
+target_link_libraries(test_ode_regression PRIVATE mole_sim mole_analytic)
+
+mole_test(test_ode_guards unit test_ode_guards.c)
+target_link_libraries(test_ode_guards PRIVATE mole_sim mole_analytic PkgConfig::ODE_T)
+
+mole_test(test_ode_determinism regression test_ode_determinism.c)
+target_link_libraries(test_ode_determinism PRIVATE mole_sim)

@@ -1,0 +1,93 @@
+/* unit: the engine's guards and refusals (a blow-up is MOLE_ERR_DIVERGED with time, step and
+ * reason, t_max is MOLE_ERR_LIMIT, a layout that does not fit is MOLE_ERR_INVALID), the
+ * trajectory's audit columns, and the collider probe. */
+#include "harness.h"
+#include "sim/sim_internal.h"
+
+/* an explicit spring far beyond leapfrog's stability limit omega h < 2 must be caught as
+ * divergence, never returned as a stroke */
+static void test_blow_up(void)
+{
+    MoleParams p = mole_params_paper();
+    p.k1 = 1e7; /* N/m: omega = sqrt(k1 / M0) = 1e4 rad/s, omega h = 10 at h = 1e-3 */
+    MoleRunOptions opt = {.dt = 1e-3};
+    MoleStroke s;
+    MoleError err = {{0}};
+    MoleStatus st = mole_ode_run(&p, &opt, &s, &err);
+    CHECK(st == MOLE_ERR_DIVERGED);
+    CHECK_CONTAINS(err.msg, "diverged at t = ");
+    CHECK_CONTAINS(err.msg, "step ");
+    CHECK(s.end == MOLE_END_NONE);
+}
+
+static void test_limits(void)
+{
+    MoleParams p = mole_params_paper();
+    p.t_max = 0.01; /* before the impact at 0.017 s */
+    MoleStroke s;
+    MoleError err = {{0}};
+    CHECK(mole_ode_run(&p, NULL, &s, &err) == MOLE_ERR_LIMIT);
+    CHECK_CONTAINS(err.msg, "t_max");
+    CHECK(s.end == MOLE_END_TMAX);
+    CHECK(!s.finished);
+
+    p = mole_params_paper();
+    p.gap = 0.3; /* m: the hammer cannot be 300 mm from the anvil in a 400 mm tube */
+    CHECK(mole_ode_run(&p, NULL, &s, &err) == MOLE_ERR_INVALID);
+    CHECK_CONTAINS(err.msg, "does not fit");
+}
+
+/* the energy budget balances: kinetic + springs + friction work stays at the preload's
+ * energy to the guard's tolerance, and the impulse column carries the impact */
+static void test_audit_columns(void)
+{
+    MoleParams p = mole_params_paper();
+    MoleTrajectory* tr = mole_traj_create(1e-4, p.t_max);
+    MoleRunOptions opt = {.traj = tr};
+    MoleStroke s;
+    MoleError err = {{0}};
+    CHECK(mole_ode_run(&p, &opt, &s, &err) == MOLE_OK);
+    CHECK(tr->extra_count == 5);
+    double e0 = 0.5 * p.k1 * p.preload * p.preload, worst = 0, impulse = 0;
+    for (size_t i = 0; i < tr->count; i++) {
+        worst = fmax(worst, fabs(tr->extra[4][i]));
+        impulse += tr->extra[0][i];
+        /* the balance column is the sum of the others minus E0 */
+        CHECK_NEAR(tr->extra[1][i] + tr->extra[2][i] + tr->extra[3][i] - e0, tr->extra[4][i],
+                   1e-9);
+    }
+    CHECK(worst < 1e-3 * e0);
+    /* the anvil's impulse on the housing: M2 (v2+ - v2-) of eq. (4) at the impact */
+    CHECK(impulse > 0.5 && impulse < 2.0);
+    CHECK_NEAR(tr->extra[3][tr->count - 1], 0.33, 0.05); /* J dissipated (measured 0.330) */
+    mole_traj_destroy(tr);
+}
+
+static void test_probe(void)
+{
+    MoleColliderProbe e[MOLE_PROBE_MAX];
+    int n = mole_ode_probe_colliders(e, MOLE_PROBE_MAX);
+    CHECK(n >= 4);
+    /* the engine's two pairs run ODE's own colliders, without libccd */
+    CHECK(strstr(e[0].pair, "coaxial") && e[0].contacts > 0 && e[0].ccd_calls == 0);
+    CHECK(strstr(e[1].pair, "box") && e[1].contacts == 2 && e[1].ccd_calls == 0);
+    /* a tilted cylinder pair falls back to libccd's MPR: the counter sees it */
+    CHECK(strstr(e[2].pair, "tilted") && e[2].contacts > 0 && e[2].ccd_calls > 0);
+    /* a whole stroke makes no libccd call */
+    MoleParams p = mole_params_paper();
+    MoleStroke s;
+    MoleOdeStats st;
+    MoleError err = {{0}};
+    CHECK(mole_ode_run_config(&p, NULL, NULL, &s, &st, &err) == MOLE_OK);
+    CHECK(st.ccd_calls == 0);
+    CHECK(st.max_depth < 2 * SIM_SURFACE_LAYER); /* resting contacts sit in the layer */
+}
+
+int main(void)
+{
+    test_blow_up();
+    test_limits();
+    test_audit_columns();
+    test_probe();
+    return mole_test_exit();
+}

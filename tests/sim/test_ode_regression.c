@@ -1,0 +1,112 @@
+/* regression: the ode engine against the exact stroke on the named scenes (built here in
+ * code, as the scene files say) and on random groups of Table 2's ranges, at the default
+ * step; the goal of issue 4: |dS| < 1% |S| + 0.01 mm, the same end, on every named scene and
+ * on >= 95% of the random groups. */
+#include "analytic/analytic.h"
+#include "harness.h"
+#include "sim/sim.h"
+
+static double tolerance(double S)
+{
+    return 0.01 * fabs(S) + 0.01 * MOLE_MM;
+}
+
+/* runs both engines; true when they agree within the goal */
+static bool agree(const MoleParams* p, bool verbose, const char* name)
+{
+    MoleStroke a, o;
+    MoleError err = {{0}};
+    MoleStatus sa = mole_analytic_run(p, NULL, &a, &err);
+    MoleStatus so = mole_ode_run(p, NULL, &o, &err);
+    bool ok = sa == MOLE_OK && so == MOLE_OK && o.end == a.end && o.finished == a.finished &&
+              fabs(o.displacement - a.displacement) < tolerance(a.displacement);
+    if (verbose) {
+        CHECK(sa == MOLE_OK);
+        CHECK(so == MOLE_OK);
+        CHECK(o.end == a.end);
+        CHECK(o.finished == a.finished);
+        CHECK_NEAR(o.displacement, a.displacement, tolerance(a.displacement));
+        CHECK_NEAR(o.max_backward, a.max_backward, tolerance(a.max_backward));
+        /* the impact lands on its instant: microseconds would be a lost event */
+        CHECK_NEAR(o.first_impact, a.first_impact, 1e-6);
+        CHECK_NEAR(o.housing_vmax, a.housing_vmax, 1e-3 * a.housing_vmax);
+        CHECK_NEAR(o.t_end, a.t_end, 1e-4);
+        CHECK(o.impacts == 1);
+        printf("%-11s S ode %10.4f mm  analytic %10.4f mm  |dS| %.2e mm\n", name,
+               o.displacement / MOLE_MM, a.displacement / MOLE_MM,
+               fabs(o.displacement - a.displacement) / MOLE_MM);
+    }
+    return ok;
+}
+
+static MoleParams named(double M0, double M1, double M2, double k0, double k1, double c)
+{
+    MoleParams p = mole_params_paper();
+    p.M0 = M0, p.M1 = M1, p.M2 = M2;
+    p.k0 = k0 * MOLE_N_PER_MM, p.k1 = k1 * MOLE_N_PER_MM;
+    p.preload = p.gap = c * MOLE_MM;
+    return p;
+}
+
+static void test_named(void)
+{
+    /* seed Table 3 (max, min) and the Figure 7-9 points A, B, C (scenes/point-*.yaml) */
+    MoleParams max = mole_params_paper();
+    MoleParams min = named(0.3, 1.1, 0.1, 9.5, 4.5, 20);
+    MoleParams a = named(0.801, 0.355, 0.846, 4.9, 1.0, 14);
+    MoleParams b = named(0.801, 0.355, 0.846, 4.9, 9.8, 14);
+    MoleParams c = named(0.801, 0.355, 0.846, 0.3, 9.8, 14);
+    agree(&max, true, "table3-max");
+    agree(&min, true, "table3-min");
+    agree(&a, true, "point-a");
+    agree(&b, true, "point-b");
+    agree(&c, true, "point-c");
+}
+
+/* random groups of Table 2's ranges (M 0.1..1.1 kg, k 0.5..9.5 N/mm), fixed seed */
+static void test_random_groups(void)
+{
+    enum { GROUPS = 200 };
+    uint64_t state = 0x9E3779B97F4A7C15u;
+    int ok = 0;
+    for (int i = 0; i < GROUPS; i++) {
+        double r[5];
+        for (int k = 0; k < 5; k++) {
+            state = state * 6364136223846793005u + 1442695040888963407u;
+            r[k] = (double)(state >> 11) / 9007199254740992.0;
+        }
+        MoleParams p = mole_params_paper();
+        p.M0 = 0.1 + r[0], p.M1 = 0.1 + r[1], p.M2 = 0.1 + r[2];
+        p.k0 = (0.5 + 9 * r[3]) * MOLE_N_PER_MM, p.k1 = (0.5 + 9 * r[4]) * MOLE_N_PER_MM;
+        if (agree(&p, false, ""))
+            ok++;
+        else
+            printf("group %d misses: M %.4f %.4f %.4f kg, k %.3f %.3f N/mm\n", i, p.M0, p.M1,
+                   p.M2, p.k0 / MOLE_N_PER_MM, p.k1 / MOLE_N_PER_MM);
+    }
+    printf("random groups within the goal: %d of %d\n", ok, GROUPS);
+    CHECK(ok >= 0.95 * GROUPS);
+}
+
+/* the full stroke (--stop rest) of the Table 3 minimum comes to rest after rebounds */
+static void test_full_stroke(void)
+{
+    MoleParams p = named(0.3, 1.1, 0.1, 9.5, 4.5, 20);
+    p.stop = MOLE_STOP_REST;
+    p.t_max = 5;
+    MoleStroke o;
+    MoleError err = {{0}};
+    CHECK(mole_ode_run(&p, NULL, &o, &err) == MOLE_OK);
+    CHECK(o.end == MOLE_END_REST);
+    CHECK(o.finished);
+    CHECK(o.impacts > 1);
+    CHECK(o.event_count > 0 && o.events[o.event_count - 1].kind == MOLE_EV_REST);
+}
+
+int main(void)
+{
+    test_named();
+    test_random_groups();
+    test_full_stroke();
+    return mole_test_exit();
+}
