@@ -157,6 +157,7 @@ typedef struct FrameBuild {
     MoleRenderFrame frame;
     int w, h;
     double s; /* px per "design pixel": sizes are laid out for 720 rows and scaled */
+    double hammer_x; /* m, where the hammer's centre is drawn (frames.csv) */
 } FrameBuild;
 
 static MoleRgba rgba(float r, float g, float b, float a)
@@ -418,6 +419,7 @@ static void build_frame(FrameBuild* b, const View* v, double t, double rate, int
     if (hammer_c - 0.5 * g->hammer_length < hammer0_min)
         hammer_c = hammer0_min + 0.5 * g->hammer_length;
     double hammer0 = hammer_c - 0.5 * g->hammer_length, hammer1 = hammer_c + 0.5 * g->hammer_length;
+    b->hammer_x = hammer_c;
     double plug1 = house0 + g->plug_thickness, anvil0 = house1 - g->anvil_thickness;
 
     /* the sliding bar the housing rests on, and the block of regolith ahead of the nose; the
@@ -733,19 +735,20 @@ static int parse_render_args(int argc, char** argv, RenderArgs* a)
 }
 
 /* frames.csv: the stroke time and the bodies' positions of every frame, and where the
- * hammer's centre lands in the image (tests and users match frames to the simulation) */
+ * hammer's centre is drawn in the image (column, and the row of the mole's axis), so tests
+ * and users can match frames to the simulation */
 static void frames_csv_row(FILE* f, size_t i, double t, double rate, const View* v,
                            const FrameBuild* b)
 {
     double x[3], vel[3];
     state_at(v->traj, t, x, vel);
-    double px[2];
-    to_px(b, v->centre[1] + x[1], 0.0, px);
-    double per_mm[2], origin[2];
+    double px[2], per_mm[2], origin[2];
+    to_px(b, b->hammer_x, 0.0, px);
     to_px(b, 0.001, 0.0, per_mm);
     to_px(b, 0.0, 0.0, origin);
-    fprintf(f, "%zu,%.9g,%.6g,%.9g,%.9g,%.9g,%.6g,%.6g\n", i, t, rate, x[0] / MOLE_MM,
-            x[1] / MOLE_MM, x[2] / MOLE_MM, px[0], per_mm[0] - origin[0]);
+    fprintf(f, "%zu,%.9g,%.6g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g\n", i, t, rate, x[0] / MOLE_MM,
+            x[1] / MOLE_MM, x[2] / MOLE_MM, b->hammer_x / MOLE_MM, px[0], px[1],
+            per_mm[0] - origin[0]);
 }
 
 int cmd_render(int argc, char** argv)
@@ -796,7 +799,8 @@ int cmd_render(int argc, char** argv)
         }
         fprintf(csv, "# molesim %s scene=%s engine=%s render %dx%d\n", MOLE_VERSION,
                 v.scene, mole_engine_name(v.stroke.engine), a.w, a.h);
-        fprintf(csv, "frame,t_s,slowmo,x0_mm,x1_mm,x2_mm,hammer_px,px_per_mm\n");
+        fprintf(csv, "frame,t_s,slowmo,x0_mm,x1_mm,x2_mm,hammer_drawn_mm,hammer_px,axis_py,"
+                     "px_per_mm\n");
     }
     /* the video first: a missing ffmpeg is reported before any rendering work */
     if (a.video && !(video = mole_video_open(a.video, a.w, a.h, a.play.fps, &err))) {
