@@ -24,6 +24,11 @@ int mole_sweep_mpi_init(int* argc, char*** argv, int* rank)
     /* only under a launcher: a plain `molesim sweep` must not need an MPI runtime */
     if (!getenv("OMPI_COMM_WORLD_SIZE") && !getenv("PMI_SIZE") && !getenv("PMIX_RANK"))
         return 1;
+    /* a rank waiting for rows yields its core instead of spinning: on a machine shared with
+     * other work the spinning rank 0 took the core rank 1 needed (measured on 2 cores under
+     * load: 0.09-0.95 s for the paper grid spinning, 0.09-0.12 s yielding). Only a default:
+     * a value from the user's environment or mpirun --mca wins. */
+    setenv("OMPI_MCA_mpi_yield_when_idle", "1", 0);
     if (!mpi_up() && MPI_Init(argc, argv) != MPI_SUCCESS)
         return 1;
     int size = 1;
@@ -93,41 +98,32 @@ static MoleStatus drive_root(const SweepCtx* ctx, int size, SweepSink* sink, cha
     return st;
 }
 
-static void drive_worker(const SweepCtx* ctx, int rank, int size, char* buf[2])
+static void drive_worker(const SweepCtx* ctx, int rank, int size, char* buf)
 {
     RowCache cache = {.valid = {false}};
-    ChunkHead h[2];
-    MPI_Request req[2][2];
-    bool busy[2] = {false, false};
-    int k = 0;
-    /* two buffers: one is on the wire while the next chunk is computed */
-    for (long c = rank; c < ctx->nchunks; c += size, k ^= 1) {
-        if (busy[k])
-            MPI_Waitall(2, req[k], MPI_STATUSES_IGNORE);
-        sweep_compute_chunk(ctx, &cache, c, buf[k], &h[k]);
-        MPI_Isend(&h[k], (int)sizeof h[k], MPI_BYTE, 0, TAG_HEAD, MPI_COMM_WORLD, &req[k][0]);
-        MPI_Isend(buf[k], (int)h[k].bytes, MPI_BYTE, 0, TAG_ROWS, MPI_COMM_WORLD, &req[k][1]);
-        busy[k] = true;
+    /* blocking sends: a nonblocking rendezvous would only progress inside MPI calls, i.e.
+     * after the next chunk is computed, and rank 0 would sit in its receive meanwhile
+     * (measured: 2 ranks slower than 1) */
+    for (long c = rank; c < ctx->nchunks; c += size) {
+        ChunkHead h;
+        sweep_compute_chunk(ctx, &cache, c, buf, &h);
+        MPI_Send(&h, (int)sizeof h, MPI_BYTE, 0, TAG_HEAD, MPI_COMM_WORLD);
+        MPI_Send(buf, (int)h.bytes, MPI_BYTE, 0, TAG_ROWS, MPI_COMM_WORLD);
     }
-    for (int j = 0; j < 2; j++)
-        if (busy[j])
-            MPI_Waitall(2, req[j], MPI_STATUSES_IGNORE);
 }
 
 MoleStatus sweep_mpi_drive(const SweepCtx* ctx, SweepSink* sink, MoleError* err)
 {
     int rank = sweep_mpi_rank(), size = sweep_mpi_size();
     size_t cap = (size_t)ctx->chunk * SWEEP_ROW_MAX + SWEEP_ROW_MAX;
-    char* buf[2] = {malloc(cap), malloc(cap)};
-    if (!buf[0] || !buf[1]) {
-        free(buf[0]), free(buf[1]);
+    char* buf = malloc(cap);
+    if (!buf)
         MPI_Abort(MPI_COMM_WORLD, 2); /* a rank without memory would leave the others hanging */
-    }
     MoleStatus st = MOLE_OK;
     if (rank == 0)
-        st = drive_root(ctx, size, sink, buf[0], err);
+        st = drive_root(ctx, size, sink, buf, err);
     else
         drive_worker(ctx, rank, size, buf);
-    free(buf[0]), free(buf[1]);
+    free(buf);
     return st;
 }

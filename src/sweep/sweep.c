@@ -714,6 +714,11 @@ MoleStatus mole_sweep_run(const MoleGrid* g, const MoleSweepOptions* opt, MoleSw
         jobs = 1024;
     SweepCtx ctx = {.grid = g, .opt = opt, .lo = start, .hi = hi};
     ctx.chunk = chunk_size(hi - start, jobs);
+    /* MPI: chunks of at most 16 rows (about 3.5 kB) stay below OpenMPI's shared-memory eager
+     * limit (4 kB), so they go out without a rendezvous; the rendezvous path was 2-10x slower
+     * here (measured: 0.25-0.98 s for the paper grid on 2 ranks against 0.07 s) */
+    if (mpi && ctx.chunk > 16)
+        ctx.chunk = 16;
     ctx.nchunks = (hi - start + ctx.chunk - 1) / ctx.chunk;
     if (!mpi && jobs > ctx.nchunks)
         jobs = ctx.nchunks > 0 ? (int)ctx.nchunks : 1;
