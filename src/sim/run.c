@@ -302,7 +302,9 @@ MoleStatus mole_ode_run_config(const MoleParams* p, const MoleRunOptions* opt,
             mole_stroke_add_event(out, ti, MOLE_EV_IMPACT);
             if (out->impacts == 0) {
                 out->first_impact = ti;
-                d.max_backward = fmin(d.max_backward, d.x_n[B_HOUSING]);
+                /* the housing at the touch, not at the landing's overlap */
+                double x2_touch = d.x_n[B_HOUSING] - (d.t_n - ti) * d.u_nm1[B_HOUSING];
+                d.max_backward = fmin(d.max_backward, x2_touch);
             }
             out->impacts++;
             if (!d.post_impact)
@@ -314,7 +316,7 @@ MoleStatus mole_ode_run_config(const MoleParams* p, const MoleRunOptions* opt,
             }
         }
         d.prev_contact = info.anvil_contact;
-        if (!d.post_impact)
+        if (!d.post_impact && !info.anvil_contact)
             d.max_backward = fmin(d.max_backward, d.x_n[B_HOUSING]);
 
         /* the housing: stuck, or sliding in direction dir */

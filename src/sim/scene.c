@@ -377,12 +377,20 @@ void ode_sim_step(OdeSim* s, double h, OdeStepInfo* info)
      * at dt 5e-5 on the Table 3 maximum). The next step restarts with a half kick. */
     bool impulse = !s->naive && s->anvil_found && !s->anvil_prev;
     s->anvil_prev = s->anvil_found;
+    double v_minus[3] = {0, 0, 0}, tau = 0;
     if (impulse) {
         double a[3];
         model_accel(s, x, u, a);
+        for (int i = 0; i < 3; i++)
+            v_minus[i] = u[i] + 0.5 * s->h_prev * a[i];
+        /* the touch was tau before this instant (the landing overlap over the approach);
+         * the bounce must see the approach speed of the touch, not of now */
+        double w = v_minus[B_HAMMER] - v_minus[B_HOUSING];
+        tau = w > 0 ? s->anvil_depth / w : 0.0;
         for (int i = 0; i < 3; i++) {
+            v_minus[i] -= tau * a[i];
             const dReal* v = dBodyGetLinearVel(s->body[i]);
-            dBodySetLinearVel(s->body[i], v[0] + 0.5 * s->h_prev * a[i], v[1], v[2]);
+            dBodySetLinearVel(s->body[i], v_minus[i], v[1], v[2]);
         }
         h = SIM_IMPACT_STEP;
     }
@@ -431,6 +439,28 @@ void ode_sim_step(OdeSim* s, double h, OdeStepInfo* info)
 
     dWorldStep(s->world, h);
 
+    /* time-of-impact correction: the bodies are moved to where the impulse at the touch,
+     * tau earlier, would have put them: x += tau (v+ - v-). It undoes the landing overlap
+     * (measured before: the housing 0.16 um too far back at the impact and S off by a
+     * step-independent 1.5 um on the Table 3 maximum) */
+    if (impulse) {
+        /* and the sub-step takes no time: its drift is undone and the clock stays, so the
+         * forces it left out (kick 0) are not missed either. The velocities after the touch
+         * are carried the tau to now with the model's forces after it. */
+        double v_plus[3], a[3];
+        for (int i = 0; i < 3; i++)
+            v_plus[i] = dBodyGetLinearVel(s->body[i])[0];
+        model_accel(s, x, v_plus, a);
+        for (int i = 0; i < 3; i++) {
+            const dReal* pos = dBodyGetPosition(s->body[i]);
+            const dReal* v = dBodyGetLinearVel(s->body[i]);
+            double dv = v_plus[i] - v_minus[i];
+            dBodySetPosition(s->body[i], pos[0] - h * v[0] + tau * dv, pos[1] - h * v[1],
+                             pos[2] - h * v[2]);
+            dBodySetLinearVel(s->body[i], v_plus[i] + tau * a[i], v[1], v[2]);
+        }
+    }
+
     /* the step's budget from the constraint feedback (forces of the step, times h) */
     double x2_before = x[B_HOUSING];
     double x2_after = dBodyGetPosition(s->body[B_HOUSING])[0] - s->x_start[B_HOUSING];
@@ -439,8 +469,8 @@ void ode_sim_step(OdeSim* s, double h, OdeStepInfo* info)
         fx += s->bar_fb[i].f1[0];
     if (s->motor)
         fx += s->motor_fb.f1[0];
-    info->h = h;
-    info->friction_work = fx * (x2_after - x2_before);
+    info->h = impulse ? 0.0 : h;
+    info->friction_work = impulse ? 0.0 : fx * (x2_after - x2_before);
     info->bar_depth = s->bar_depth;
     if (s->anvil_found) {
         info->anvil_contact = true;
@@ -448,6 +478,6 @@ void ode_sim_step(OdeSim* s, double h, OdeStepInfo* info)
         info->anvil_impulse = s->anvil_fb.f2[0] * h;
     }
     dJointGroupEmpty(s->contact_group);
-    s->t += h;
-    s->h_prev = impulse ? 0.0 : h;
+    s->t += info->h;
+    s->h_prev = info->h;
 }

@@ -180,10 +180,14 @@ static void test_slide_and_stop(void)
     ode_sim_deinit(&s);
 }
 
-/* the stroke converges to the exact one as dt shrinks (Table 3 maximum) */
+/* the stroke converges to the exact one at second order as dt shrinks. The Table 3 maximum
+ * is already at round-off (|dS| ~ 1e-5 mm at every step), so a group with a clean error is
+ * used: measured |dS| 6.0e-4, 1.3e-4, 4.0e-5 mm (orders 2.2, 1.7) */
 static void test_convergence(void)
 {
     MoleParams p = mole_params_paper();
+    p.M0 = 0.112, p.M1 = 0.886, p.M2 = 0.164;
+    p.k0 = 2.72 * MOLE_N_PER_MM, p.k1 = 5.63 * MOLE_N_PER_MM;
     MoleStroke a, o;
     MoleError err;
     CHECK(mole_analytic_run(&p, NULL, &a, &err) == MOLE_OK);
@@ -193,11 +197,12 @@ static void test_convergence(void)
         MoleRunOptions opt = {.dt = dts[k]};
         CHECK(mole_ode_run(&p, &opt, &o, &err) == MOLE_OK);
         e[k] = fabs(o.displacement - a.displacement);
+        printf("dt %g: |dS| %.3e mm\n", dts[k], e[k] / MOLE_MM);
     }
-    /* at least first order overall (measured 1.1-1.7 over these levels) */
-    CHECK(e[1] < 0.7 * e[0]);
-    CHECK(e[2] < 0.7 * e[1]);
-    CHECK(e[2] < 1e-5); /* m: 0.01 mm at dt 2.5e-5 */
+    /* better than first order at each halving (order > 1.3) */
+    CHECK(e[1] < 0.4 * e[0]);
+    CHECK(e[2] < 0.4 * e[1]);
+    CHECK(e[0] < 0.1 * (0.01 * fabs(a.displacement) + 1e-5)); /* a tenth of the goal */
 }
 
 int main(void)
