@@ -635,8 +635,12 @@ static MoleStatus report_grid(FILE* r, const char* dir, int jobs, MoleError* err
     fprintf(r,
             "## 2. The paper grid (Table 2: 21600 groups)\n\n"
             "`molesim sweep --grid paper --out %s` (analytic engine, the `paper` preset: "
-            "mu 0.15, g 9.8, N 0, c = G = 20 mm), %.3f s on %d worker%s.\n\n",
-            path, sum.wall_s, sum.jobs, sum.jobs == 1 ? "" : "s");
+            "mu 0.15, g 9.8, N 0, c = G = 20 mm), ",
+            path);
+    if (sum.already_done)
+        fputs("read back from the complete file of an earlier run of the same command.\n\n", r);
+    else
+        fprintf(r, "%.3f s on %d worker%s.\n\n", sum.wall_s, sum.jobs, sum.jobs == 1 ? "" : "s");
     fputs("| quantity | paper | molesim | difference | verdict | reason for a miss, as far as "
           "established |\n|---|---:|---:|---:|---|---|\n",
           r);
