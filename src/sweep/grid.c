@@ -195,7 +195,7 @@ static uint64_t fnv(uint64_t h, const char* s)
     return h;
 }
 
-uint64_t mole_grid_identity(const MoleGrid* g, MoleEngine engine)
+uint64_t mole_grid_identity(const MoleGrid* g, MoleEngine engine, const MoleRunOptions* run)
 {
     uint64_t h = 14695981039346656037ULL;
     char buf[128];
@@ -212,6 +212,11 @@ uint64_t mole_grid_identity(const MoleGrid* g, MoleEngine engine)
     h = fnv(h, buf);
     for (int i = 0; i < p->resistance.count; i++) {
         snprintf(buf, sizeof buf, ";%.17g,%.17g", p->resistance.depth[i], p->resistance.force[i]);
+        h = fnv(h, buf);
+    }
+    if (run) {
+        /* the engine's step and tolerances change the rows as much as a parameter does */
+        snprintf(buf, sizeof buf, ";dt=%.17g;rtol=%.17g;atol=%.17g", run->dt, run->rtol, run->atol);
         h = fnv(h, buf);
     }
     for (int a = 0; a < g->axis_count; a++) {

@@ -392,13 +392,17 @@ static MoleStatus run_forked(const SweepCtx* ctx, int jobs, SweepSink* sink, Mol
 static void header_line(const MoleGrid* g, const MoleSweepOptions* opt, uint64_t id, long lo,
                         long hi, char* buf, size_t size)
 {
-    char grid[2048];
+    char grid[2048], run[128] = "";
     mole_grid_describe(g, grid, sizeof grid);
+    /* engine options only when given, so the common header stays short */
+    if (opt->run.dt > 0 || opt->run.rtol > 0 || opt->run.atol > 0)
+        snprintf(run, sizeof run, " dt_s=%g rtol=%g atol=%g", opt->run.dt, opt->run.rtol,
+                 opt->run.atol);
     int n = snprintf(buf, size,
-                     "# molesim %s sweep scene=%s engine=%s grid=%s groups=%ld "
+                     "# molesim %s sweep scene=%s engine=%s%s grid=%s groups=%ld "
                      "id=%016" PRIx64,
                      MOLE_VERSION, opt->scene ? opt->scene : "paper", mole_engine_name(opt->engine),
-                     grid[0] ? grid : "none", g->groups, id);
+                     run, grid[0] ? grid : "none", g->groups, id);
     if (opt->shard_count > 0 && n > 0 && (size_t)n < size)
         snprintf(buf + n, size - (size_t)n, " shard=%d/%d rows=%ld:%ld", opt->shard_index,
                  opt->shard_count, lo, hi);
@@ -656,7 +660,7 @@ MoleStatus mole_sweep_run(const MoleGrid* g, const MoleSweepOptions* opt, MoleSw
     memset(sum, 0, sizeof *sum);
     sum->max_group = sum->min_group = -1;
     sum->is_root = true;
-    sum->id = mole_grid_identity(g, opt->engine);
+    sum->id = mole_grid_identity(g, opt->engine, &opt->run);
     MOLE_ASSERT(opt->engine_fn && !opt->run.traj);
     bool mpi = opt->use_mpi && sweep_mpi_size() > 1;
     int rank = mpi ? sweep_mpi_rank() : 0;

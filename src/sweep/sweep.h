@@ -64,9 +64,9 @@ MoleStatus mole_grid_point(const MoleGrid* g, long group, MoleParams* p, MoleErr
 void mole_grid_describe(const MoleGrid* g, char* buf, size_t size);
 
 /* the command's identity: FNV-1a 64 of the engine, the version, every base parameter (SI,
- * 17 digits) and every axis. Not included: jobs, shard, output path (they do not change a
- * row) */
-uint64_t mole_grid_identity(const MoleGrid* g, MoleEngine engine);
+ * 17 digits), the engine's dt/rtol/atol (run may be NULL: none) and every axis. Not
+ * included: jobs, shard, output path (they do not change a row) */
+uint64_t mole_grid_identity(const MoleGrid* g, MoleEngine engine, const MoleRunOptions* run);
 
 /* ---- running a sweep ---------------------------------------------------------------------- */
 

@@ -37,14 +37,18 @@ static void test_identity(void)
     CHECK(mole_grid_add_vary(&a, "N=0:600:5", &err) == MOLE_OK);
     CHECK(mole_grid_add_vary(&b, "N=0:600:5", &err) == MOLE_OK);
     CHECK(a.groups == 121);
-    uint64_t ia = mole_grid_identity(&a, MOLE_ENGINE_ANALYTIC);
-    CHECK(ia == mole_grid_identity(&b, MOLE_ENGINE_ANALYTIC));
-    CHECK(ia != mole_grid_identity(&b, MOLE_ENGINE_RK45));
+    uint64_t ia = mole_grid_identity(&a, MOLE_ENGINE_ANALYTIC, NULL);
+    CHECK(ia == mole_grid_identity(&b, MOLE_ENGINE_ANALYTIC, NULL));
+    CHECK(ia != mole_grid_identity(&b, MOLE_ENGINE_RK45, NULL));
+    /* the engine's tolerance is part of what a row is */
+    MoleRunOptions tight = {.rtol = 1e-12};
+    CHECK(mole_grid_identity(&b, MOLE_ENGINE_RK45, &tight) !=
+          mole_grid_identity(&b, MOLE_ENGINE_RK45, NULL));
     mole_grid_deinit(&b);
     base.mu = 0.2;
     mole_grid_init(&b, &base);
     CHECK(mole_grid_add_vary(&b, "N=0:600:5", &err) == MOLE_OK);
-    CHECK(ia != mole_grid_identity(&b, MOLE_ENGINE_ANALYTIC));
+    CHECK(ia != mole_grid_identity(&b, MOLE_ENGINE_ANALYTIC, NULL));
     mole_grid_deinit(&a);
     mole_grid_deinit(&b);
 }
