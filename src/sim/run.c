@@ -37,6 +37,7 @@ typedef struct Driver {
     int col[COL_COUNT];
     double e0;          /* J */
     double dissipated;  /* J, work of friction on the housing, >= 0 */
+    double dropped;     /* J, force-spring energy the paper's rule removes at the impact */
     double impulse_acc; /* N s, anvil impulse since the last sample */
     double t_n;         /* s, time of x_n */
     double x_n[3], x_nm1[3];
@@ -45,6 +46,8 @@ typedef struct Driver {
     int dir;            /* housing: 0 stuck, +1/-1 sliding */
     bool released, post_impact, prev_contact, impulse_nm1, pending_vmax;
     double max_backward, vmax;
+    double g_prev;      /* N, the slip function |k0 (x0 - x2)| - f at x_n-1 */
+    double t_cross;     /* s, when it last crossed zero while stuck (NAN: below) */
     Sample prev;        /* the last complete sample (state at t_n-1) */
     MoleOdeStats stats;
 } Driver;
@@ -75,7 +78,7 @@ static void budget(const Driver* d, const double y[6], double extra[COL_COUNT])
     extra[COL_KINETIC] = k;
     extra[COL_SPRING] = u;
     extra[COL_FRICTION] = d->dissipated;
-    extra[COL_BALANCE] = k + u + d->dissipated - d->e0;
+    extra[COL_BALANCE] = k + u + d->dissipated + d->dropped - d->e0;
     extra[COL_IMPULSE] = d->impulse_acc;
 }
 
@@ -206,6 +209,8 @@ MoleStatus mole_ode_run_config(const MoleParams* p, const MoleRunOptions* opt,
             d.col[c] = mole_traj_add_column(d.traj, names[c], 1.0);
     }
     d.max_backward = 0;
+    d.t_cross = NAN;
+    d.g_prev = -1;
     d.prev.t = 0;
     budget(&d, d.prev.y, d.prev.extra);
     d.prev.extra[COL_BALANCE] = 0;
@@ -260,9 +265,10 @@ MoleStatus mole_ode_run_config(const MoleParams* p, const MoleRunOptions* opt,
             cur.y[i] = d.x_n[i];
             cur.y[3 + i] = info.anvil_contact ? u_n[i] : d.u_nm1[i] + (u_n[i] - d.u_nm1[i]) * wgt;
         }
-        d.dissipated -= info.friction_work;
         d.impulse_acc += info.anvil_impulse;
         budget(&d, cur.y, cur.extra);
+        /* the friction work of the step just taken belongs to the state at t_n+1 */
+        d.dissipated -= info.friction_work;
         d.stats.energy_growth = fmax(d.stats.energy_growth, cur.extra[COL_BALANCE]);
         if (cur.extra[COL_BALANCE] > GUARD_ENERGY_REL * d.e0 + GUARD_ENERGY_ABS) {
             char why[160];
@@ -312,6 +318,11 @@ MoleStatus mole_ode_run_config(const MoleParams* p, const MoleRunOptions* opt,
             d.post_impact = true;
             if (paper) {
                 /* seed eq. (5): M1 and k1 drop out after the impact */
+                /* eq. (5) drops k1 with the hammer: a spring still compressed at the impact
+                 * takes its energy out of the model, and out of the balance */
+                double c_imp = ode_sim_compression(&sim, x_np1);
+                if (c_imp > 0 && !sim.force_spring_dropped)
+                    d.dropped += 0.5 * p->k1 * c_imp * c_imp;
                 ode_sim_drop_hammer(&sim);
             }
         }
@@ -322,16 +333,24 @@ MoleStatus mole_ode_run_config(const MoleParams* p, const MoleRunOptions* opt,
         /* the housing: stuck, or sliding in direction dir */
         int new_dir = fabs(u_n[B_HOUSING]) < SIM_V_STUCK ? 0 : sign_of(u_n[B_HOUSING]);
         bool watch = !info.anvil_contact && !(free_housing && !d.post_impact);
+        /* while stuck, the slip condition of seed eq. (1) (heaviside terms): the push
+         * |k0 (x0 - x2)| reaches f. Its crossing time is kept, because the housing's speed
+         * may need a few steps to clear SIM_V_STUCK after it */
+        double g_slip = p->k0 * fabs(d.x_n[0] - d.x_n[2]) - friction_force(p, p->mu_s, d.x_n[2]);
+        if (d.dir == 0) {
+            if (g_slip < 0)
+                d.t_cross = NAN;
+            else if (isnan(d.t_cross))
+                d.t_cross = d.g_prev < 0 && d.stats.steps > 1
+                                ? d.t_n - d.h_nm1 * g_slip / (g_slip - d.g_prev)
+                                : d.t_n;
+        }
+        d.g_prev = g_slip;
         if (d.dir == 0 && new_dir != 0 && watch) {
-            /* slip: |k0 (x0 - x2)| reached f (seed eq. 1 heaviside) within the last step */
-            double fs = friction_force(p, p->mu_s, d.x_n[2]);
-            double ga = p->k0 * fabs(d.x_nm1[0] - d.x_nm1[2]) - fs;
-            double gb = p->k0 * fabs(d.x_n[0] - d.x_n[2]) - fs;
-            double ts = d.t_n;
-            if (ga < 0 && gb >= 0 && d.stats.steps > 1)
-                ts = d.t_n - d.h_nm1 * gb / (gb - ga);
+            double ts = isnan(d.t_cross) ? d.t_n : d.t_cross;
             mole_stroke_add_event(out, ts, new_dir > 0 ? MOLE_EV_SLIP_FORWARD
                                                        : MOLE_EV_SLIP_BACKWARD);
+            d.t_cross = NAN;
         } else if (d.dir != 0 && new_dir != d.dir && watch) {
             /* the housing's velocity reached zero within the last step */
             double ts, xs;
