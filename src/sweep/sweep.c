@@ -321,6 +321,9 @@ static MoleStatus run_forked(const SweepCtx* ctx, int jobs, SweepSink* sink, Mol
             return mole_error(err, MOLE_ERR_IO, "cannot fork a worker: %s", strerror(errno));
         }
         if (child == 0) {
+            /* only the parent explains an interruption */
+            signal(SIGINT, SIG_DFL);
+            signal(SIGTERM, SIG_DFL);
             /* the child keeps only its own write end, so every pipe sees EOF when its one
              * writer ends */
             for (int v = 1; v < w; v++)
@@ -641,6 +644,41 @@ static void output_close(Output* o)
     o->f = NULL;
 }
 
+/* ---- interruption ------------------------------------------------------------------------ */
+
+/* Ctrl-C or kill: say how to continue, then die of the same signal (the rows written so far are
+ * in the .part file; a row cut short is dropped by the rerun). Async-signal-safe: write, signal,
+ * raise only. */
+static void on_interrupt(int sig)
+{
+    static const char msg[] = "\nmolesim: interrupted; the rows so far are kept: rerun the same "
+                              "command to continue\n";
+    ssize_t w = write(STDERR_FILENO, msg, sizeof msg - 1);
+    (void)w;
+    signal(sig, SIG_DFL);
+    raise(sig);
+}
+
+typedef struct Handlers {
+    struct sigaction old_int, old_term;
+} Handlers;
+
+static void handlers_install(Handlers* h)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_interrupt;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &h->old_int);
+    sigaction(SIGTERM, &sa, &h->old_term);
+}
+
+static void handlers_restore(const Handlers* h)
+{
+    sigaction(SIGINT, &h->old_int, NULL);
+    sigaction(SIGTERM, &h->old_term, NULL);
+}
+
 /* ---- the driver ------------------------------------------------------------------------- */
 
 static long chunk_size(long groups, int jobs)
@@ -735,6 +773,10 @@ MoleStatus mole_sweep_run(const MoleGrid* g, const MoleSweepOptions* opt, MoleSw
                       .progress = opt->progress && rank == 0,
                       .t0 = t0,
                       .last_draw = 0};
+    Handlers handlers;
+    bool explain = rank == 0 && opt->out;
+    if (explain)
+        handlers_install(&handlers);
     if (ctx.nchunks == 0)
         st = MOLE_OK;
     else if (mpi)
@@ -743,6 +785,8 @@ MoleStatus mole_sweep_run(const MoleGrid* g, const MoleSweepOptions* opt, MoleSw
         st = run_inprocess(&ctx, &sink, err);
     else
         st = run_forked(&ctx, jobs, &sink, err);
+    if (explain)
+        handlers_restore(&handlers);
     if (sink.progress)
         draw_progress(&sink, true);
 
