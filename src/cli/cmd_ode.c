@@ -11,10 +11,10 @@
 
 /* one row of the convergence table */
 typedef struct ConvRow {
-    double dt;       /* s */
+    double dt; /* s */
     MoleStatus st;
-    double dS;       /* m, |S_ode - S_exact| */
-    double dimpact;  /* s, |first impact ode - exact|, NAN without an impact */
+    double dS;      /* m, |S_ode - S_exact| */
+    double dimpact; /* s, |first impact ode - exact|, NAN without an impact */
     long steps;
     MoleError err;
 } ConvRow;
@@ -87,8 +87,8 @@ void cli_compare_convergence(FILE* out, const MoleParams* p, const MoleStroke* e
     }
     fprintf(out, "ode convergence against analytic (S tolerance 1%% |S| + 0.01 mm = %.4f mm)\n",
             0.01 * fabs(exact->displacement) / MOLE_MM + 0.01);
-    fprintf(out, "  %10s %12s %7s %16s %7s %8s\n", "dt s", "|dS| mm", "order",
-            "|d impact| s", "order", "steps");
+    fprintf(out, "  %10s %12s %7s %16s %7s %8s\n", "dt s", "|dS| mm", "order", "|d impact| s",
+            "order", "steps");
     for (int k = 0; k < CONV_LEVELS; k++) {
         const ConvRow* r = &row[k];
         fprintf(out, "  %10.3g", r->dt);
@@ -133,20 +133,19 @@ void cli_bench_ode(FILE* out)
             wn[i] = time_stroke(&p, &naive, &sn, &stn);
     }
     MoleSpread a = mole_spread(w, RUNS), b = mole_spread(wn, NAIVE_RUNS);
-    fprintf(out, "ode: one stroke of the Table 3 maximum (%.4f s simulated, paper end)\n",
-            s.t_end);
+    fprintf(out, "ode: one stroke of the Table 3 maximum (%.4f s simulated, paper end)\n", s.t_end);
     fprintf(out, "  %-34s %10s %10s %10s %8s %10s %10s\n", "", "median ms", "p10 ms", "p90 ms",
             "steps", "us/step", "S mm");
     fprintf(out, "  %-34s %10.3f %10.3f %10.3f %8ld %10.2f %10.4f   (%d runs)\n",
             "tuned, default dt", a.median * 1e3, a.p10 * 1e3, a.p90 * 1e3, st.steps,
             a.median / (double)st.steps * 1e6, s.displacement / MOLE_MM, RUNS);
     fprintf(out, "  %-34s %10.3f %10.3f %10.3f %8ld %10.2f %10.4f   (%d runs)\n",
-            "naive dWorldStep, fixed 1e-5 s", b.median * 1e3, b.p10 * 1e3, b.p90 * 1e3,
-            stn.steps, b.median / (double)stn.steps * 1e6, sn.displacement / MOLE_MM,
-            NAIVE_RUNS);
+            "naive dWorldStep, fixed 1e-5 s", b.median * 1e3, b.p10 * 1e3, b.p90 * 1e3, stn.steps,
+            b.median / (double)stn.steps * 1e6, sn.displacement / MOLE_MM, NAIVE_RUNS);
     fprintf(out, "  naive / tuned: %.1fx; tuned median %.2f ms (goal < 20 ms): %s\n",
             b.median / a.median, a.median * 1e3, a.median < 0.020 ? "met" : "NOT met");
-    fprintf(out, "  default dt %g s, %ld steps landing on the impact, %ld contact joints, "
+    fprintf(out,
+            "  default dt %g s, %ld steps landing on the impact, %ld contact joints, "
             "%ld libccd calls, deepest contact %.2g um, energy excess %.2g J of %.3g J\n",
             MOLE_ODE_DEFAULT_DT, st.short_steps, st.contacts, st.ccd_calls, st.max_depth * 1e6,
             st.energy_growth, st.e0);

@@ -19,8 +19,7 @@
  * simulating at once each see their own count). Only a counter, never read for results. */
 static _Thread_local long ccd_mpr_calls;
 
-typedef int (*MprFn)(const void*, const void*, const ccd_t*, ccd_real_t*, ccd_vec3_t*,
-                     ccd_vec3_t*);
+typedef int (*MprFn)(const void*, const void*, const ccd_t*, ccd_real_t*, ccd_vec3_t*, ccd_vec3_t*);
 
 int ccdMPRPenetration(const void* obj1, const void* obj2, const ccd_t* ccd, ccd_real_t* depth,
                       ccd_vec3_t* dir, ccd_vec3_t* pos)

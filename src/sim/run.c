@@ -12,10 +12,10 @@
 #include <string.h>
 
 /* guards */
-#define GUARD_ENERGY_REL 0.02  /* the budget may exceed its start by 2% of E0 ... */
-#define GUARD_ENERGY_ABS 1e-6  /* ... plus 1 uJ (a spring of 1 N/mm at 0.045 mm) */
-#define GUARD_DEPTH 1e-3       /* m: a contact 1 mm deep means the solver lost it */
-#define GUARD_RANGE 10.0       /* m: a body 10 m away has run off */
+#define GUARD_ENERGY_REL 0.02 /* the budget may exceed its start by 2% of E0 ... */
+#define GUARD_ENERGY_ABS 1e-6 /* ... plus 1 uJ (a spring of 1 N/mm at 0.045 mm) */
+#define GUARD_DEPTH 1e-3      /* m: a contact 1 mm deep means the solver lost it */
+#define GUARD_RANGE 10.0      /* m: a body 10 m away has run off */
 /* full stroke at rest: the hammer's kinetic and spring energy relative to the housing below
  * this fraction of E0 can no longer move the housing measurably (1e-6 E0 ~ 2 uJ) */
 #define REST_ENERGY_REL 1e-6
@@ -43,12 +43,12 @@ typedef struct Driver {
     double x_n[3], x_nm1[3];
     double u_nm1[3], u_nm2[3]; /* mean velocities of the last two steps */
     double h_nm1, h_nm2;
-    int dir;            /* housing: 0 stuck, +1/-1 sliding */
+    int dir; /* housing: 0 stuck, +1/-1 sliding */
     bool released, post_impact, prev_contact, impulse_nm1, pending_vmax;
     double max_backward, vmax;
-    double g_prev;      /* N, the slip function |k0 (x0 - x2)| - f at x_n-1 */
-    double t_cross;     /* s, when it last crossed zero while stuck (NAN: below) */
-    Sample prev;        /* the last complete sample (state at t_n-1) */
+    double g_prev;  /* N, the slip function |k0 (x0 - x2)| - f at x_n-1 */
+    double t_cross; /* s, when it last crossed zero while stuck (NAN: below) */
+    Sample prev;    /* the last complete sample (state at t_n-1) */
     MoleOdeStats stats;
 } Driver;
 
@@ -136,7 +136,8 @@ static MoleStatus fail(Driver* d, MoleError* err, const char* what)
 {
     return mole_error(err, MOLE_ERR_DIVERGED,
                       "ode engine diverged at t = %.6g s, step %ld (dt %g s): %s; try a smaller "
-                      "--dt", d->t_n, d->stats.steps, d->s->h_prev, what);
+                      "--dt",
+                      d->t_n, d->stats.steps, d->s->h_prev, what);
 }
 
 /* the full stroke's rest: the housing is stuck and nothing left inside can move it again */
@@ -202,9 +203,8 @@ MoleStatus mole_ode_run_config(const MoleParams* p, const MoleRunOptions* opt,
     for (int c = 0; c < COL_COUNT; c++)
         d.col[c] = -1;
     if (d.traj && d.traj->count == 0) {
-        static const char* const names[COL_COUNT] = {"anvil_impulse_N_s", "kinetic_J",
-                                                     "spring_J", "friction_work_J",
-                                                     "energy_balance_J"};
+        static const char* const names[COL_COUNT] = {"anvil_impulse_N_s", "kinetic_J", "spring_J",
+                                                     "friction_work_J", "energy_balance_J"};
         for (int c = 0; c < COL_COUNT; c++)
             d.col[c] = mole_traj_add_column(d.traj, names[c], 1.0);
     }
@@ -239,8 +239,8 @@ MoleStatus mole_ode_run_config(const MoleParams* p, const MoleRunOptions* opt,
         /* guards: NaN or inf, run-off, deep contacts */
         bool finite = true;
         for (int i = 0; i < 3; i++)
-            finite = finite && isfinite(u_n[i]) && isfinite(x_np1[i]) &&
-                     fabs(x_np1[i]) < GUARD_RANGE;
+            finite =
+                finite && isfinite(u_n[i]) && isfinite(x_np1[i]) && fabs(x_np1[i]) < GUARD_RANGE;
         if (!finite) {
             st = fail(&d, err, "a body's position or velocity is not finite (or ran off)");
             break;
@@ -348,8 +348,8 @@ MoleStatus mole_ode_run_config(const MoleParams* p, const MoleRunOptions* opt,
         d.g_prev = g_slip;
         if (d.dir == 0 && new_dir != 0 && watch) {
             double ts = isnan(d.t_cross) ? d.t_n : d.t_cross;
-            mole_stroke_add_event(out, ts, new_dir > 0 ? MOLE_EV_SLIP_FORWARD
-                                                       : MOLE_EV_SLIP_BACKWARD);
+            mole_stroke_add_event(out, ts,
+                                  new_dir > 0 ? MOLE_EV_SLIP_FORWARD : MOLE_EV_SLIP_BACKWARD);
             d.t_cross = NAN;
         } else if (d.dir != 0 && new_dir != d.dir && watch) {
             /* the housing's velocity reached zero within the last step */

@@ -38,8 +38,7 @@ static void set_geom_axis_x(dGeomID g, double offset_x)
     dGeomSetOffsetPosition(g, offset_x, 0, 0);
 }
 
-static dBodyID make_body(dWorldID w, double mass, double radius, double length, double x,
-                         double z)
+static dBodyID make_body(dWorldID w, double mass, double radius, double length, double x, double z)
 {
     dBodyID b = dBodyCreate(w);
     dMass m;
@@ -101,17 +100,17 @@ MoleStatus ode_sim_init(OdeSim* s, const MoleParams* p, bool naive, MoleError* e
         make_body(s->world, p->M1, g->hammer_radius, g->hammer_length, centre[1], zc);
 
     dBodyID h = s->body[B_HOUSING];
-    s->tube = make_cylinder(s->space, h, g->housing_radius, g->housing_length, 0, CAT_TUBE,
-                            CAT_BAR);
-    s->anvil = make_cylinder(s->space, h, g->housing_inner_radius, g->anvil_thickness,
-                             0.5 * g->housing_length - 0.5 * g->anvil_thickness, CAT_ANVIL,
-                             CAT_HAMMER);
+    s->tube =
+        make_cylinder(s->space, h, g->housing_radius, g->housing_length, 0, CAT_TUBE, CAT_BAR);
+    s->anvil =
+        make_cylinder(s->space, h, g->housing_inner_radius, g->anvil_thickness,
+                      0.5 * g->housing_length - 0.5 * g->anvil_thickness, CAT_ANVIL, CAT_HAMMER);
     s->plug = make_cylinder(s->space, h, g->housing_inner_radius, g->plug_thickness,
                             -0.5 * g->housing_length + 0.5 * g->plug_thickness, CAT_INNER, 0);
     s->supp_geom = make_cylinder(s->space, s->body[B_SUPP], g->suppressor_radius,
                                  g->suppressor_length, 0, CAT_INNER, 0);
-    s->hammer_geom = make_cylinder(s->space, s->body[B_HAMMER], g->hammer_radius,
-                                   g->hammer_length, 0, CAT_HAMMER, CAT_ANVIL);
+    s->hammer_geom = make_cylinder(s->space, s->body[B_HAMMER], g->hammer_radius, g->hammer_length,
+                                   0, CAT_HAMMER, CAT_ANVIL);
     /* the bar: 4 m long (the housing travels well under 1 m), top face at z = 0 */
     s->bar = dCreateBox(s->space, 4.0, 0.1, 0.02);
     dGeomSetPosition(s->bar, 0, 0, -0.01);
@@ -292,8 +291,8 @@ static void make_contacts(OdeSim* s, double mu, double weight)
 static double anvil_gap(const OdeSim* s)
 {
     const MoleGeometry* g = &s->geo;
-    double anvil_rear = dBodyGetPosition(s->body[B_HOUSING])[0] + 0.5 * g->housing_length -
-                        g->anvil_thickness;
+    double anvil_rear =
+        dBodyGetPosition(s->body[B_HOUSING])[0] + 0.5 * g->housing_length - g->anvil_thickness;
     double hammer_front = dBodyGetPosition(s->body[B_HAMMER])[0] + 0.5 * g->hammer_length;
     return anvil_rear - hammer_front;
 }
@@ -429,8 +428,7 @@ void ode_sim_step(OdeSim* s, double h, OdeStepInfo* info)
     double kick = s->naive ? 1.0 : impulse ? 0.0 : 0.5 * (s->h_prev + h) / h;
     make_contacts(s, mu, kick);
     if (s->motor)
-        dJointSetLMotorParam(s->motor, dParamFMax,
-                             mu * kick * mole_resistance_at(p, x[B_HOUSING]));
+        dJointSetLMotorParam(s->motor, dParamFMax, mu * kick * mole_resistance_at(p, x[B_HOUSING]));
     apply_springs(s, x, kick);
     if (s->hammer_out)
         dBodyAddForce(s->body[B_HOUSING], 0, 0, -p->M1 * p->g); /* the hammer's weight */

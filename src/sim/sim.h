@@ -28,13 +28,13 @@ MoleStatus mole_ode_run(const MoleParams* p, const MoleRunOptions* opt, MoleStro
 
 /* how one stroke was computed (diagnostics for bench and tests) */
 typedef struct MoleOdeStats {
-    long steps;            /* dWorldStep calls */
-    long short_steps;      /* steps shortened to land on an impact */
-    long contacts;         /* contact joints created */
-    long ccd_calls;        /* libccd MPR calls made by ODE's colliders during the stroke */
-    double max_depth;      /* m, deepest contact seen (anvil or bar) */
-    double energy_growth;  /* J, largest excess of the energy budget over its start value */
-    double e0;             /* J, mechanical energy at release (force-spring preload) */
+    long steps;           /* dWorldStep calls */
+    long short_steps;     /* steps shortened to land on an impact */
+    long contacts;        /* contact joints created */
+    long ccd_calls;       /* libccd MPR calls made by ODE's colliders during the stroke */
+    double max_depth;     /* m, deepest contact seen (anvil or bar) */
+    double energy_growth; /* J, largest excess of the energy budget over its start value */
+    double e0;            /* J, mechanical energy at release (force-spring preload) */
 } MoleOdeStats;
 
 /* engine variants: the tuned engine (default) and the naive baseline of bench */
@@ -55,10 +55,10 @@ MoleStatus mole_ode_run_config(const MoleParams* p, const MoleRunOptions* opt,
  * libccd, found by colliding overlapping geoms at start-up (dGetConfiguration does not say).
  * A collider "goes through libccd" when the collision made calls into libccd's MPR. */
 typedef struct MoleColliderProbe {
-    const char* pair;  /* e.g. "cylinder-cylinder (coaxial)", static string */
-    const char* use;   /* where molesim uses the pair, or "-" */
-    int contacts;      /* contact points returned for the overlapping pair (0: no collider) */
-    long ccd_calls;    /* libccd MPR calls made by that one collision */
+    const char* pair; /* e.g. "cylinder-cylinder (coaxial)", static string */
+    const char* use;  /* where molesim uses the pair, or "-" */
+    int contacts;     /* contact points returned for the overlapping pair (0: no collider) */
+    long ccd_calls;   /* libccd MPR calls made by that one collision */
 } MoleColliderProbe;
 
 #define MOLE_PROBE_MAX 8

@@ -14,7 +14,7 @@ enum { B_SUPP = 0, B_HAMMER = 1, B_HOUSING = 2 };
 #define ANVIL_CONTACTS_MAX 8 /* coaxial faces: ODE returns a ring of 8 */
 
 /* surface layer and push-out cap (design.md 6: without them resting contacts launch bodies) */
-#define SIM_SURFACE_LAYER 1e-6 /* m */
+#define SIM_SURFACE_LAYER 1e-6   /* m */
 #define SIM_MAX_CORRECT_VEL 1e-3 /* m/s */
 /* the step that lands on an impact aims at this overlap, inside the surface layer so ERP
  * does not push the bodies apart (that would add energy) */
@@ -27,12 +27,12 @@ enum { B_SUPP = 0, B_HAMMER = 1, B_HOUSING = 2 };
 
 /* what one step saw, for the driver's event logic */
 typedef struct OdeStepInfo {
-    double h;              /* s, the step taken */
-    bool anvil_contact;    /* hammer and anvil overlapped at the start of the step */
-    double anvil_depth;    /* m, their overlap then */
-    double anvil_impulse;  /* N s, impulse of the anvil contact on the housing along +x */
-    double friction_work;  /* J, work done on the housing by bar friction and regolith (<= 0) */
-    double bar_depth;      /* m, deepest housing-bar contact */
+    double h;             /* s, the step taken */
+    bool anvil_contact;   /* hammer and anvil overlapped at the start of the step */
+    double anvil_depth;   /* m, their overlap then */
+    double anvil_impulse; /* N s, impulse of the anvil contact on the housing along +x */
+    double friction_work; /* J, work done on the housing by bar friction and regolith (<= 0) */
+    double bar_depth;     /* m, deepest housing-bar contact */
 } OdeStepInfo;
 
 typedef struct OdeSim {
@@ -58,17 +58,17 @@ typedef struct OdeSim {
     dJointFeedback anvil_fb;
     dJointFeedback motor_fb;
     double anvil_depth;
-    bool anvil_prev;     /* a hammer-anvil contact in the previous step */
+    bool anvil_prev; /* a hammer-anvil contact in the previous step */
     /* state kept between steps */
     double x_start[3];   /* m, world x of each body at release */
     double rel_start[2]; /* m, axis offset of suppressor and hammer from the housing at release */
     double t;            /* s */
     double h_prev;       /* s, previous step (0 before the first: the half kick) */
     bool force_spring_dropped; /* paper rule: dropped at its free length, never re-engages */
-    bool hammer_out;     /* paper rule after the impact (seed eq. 5): the hammer has left */
+    bool hammer_out;           /* paper rule after the impact (seed eq. 5): the hammer has left */
     double hammer_x, hammer_v, hammer_t; /* its world x (m), speed (m/s) and time (s) then */
-    double ext_accel;    /* m/s^2 along +x on the housing: test hook for friction tests */
-    bool springs_off;    /* test hook: no spring forces at all */
+    double ext_accel; /* m/s^2 along +x on the housing: test hook for friction tests */
+    bool springs_off; /* test hook: no spring forces at all */
     long contacts;
     long short_steps;
 } OdeSim;

@@ -92,8 +92,7 @@ static void test_forked_workers(void)
         int status = 0;
         waitpid(pid[w], &status, 0);
         CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);
-        CHECK(child[w].len == first.len &&
-              memcmp(child[w].data, first.data, first.len) == 0);
+        CHECK(child[w].len == first.len && memcmp(child[w].data, first.data, first.len) == 0);
     }
 }
 
@@ -117,8 +116,7 @@ static void test_executable(void)
         CHECK(f[w] && pclose(f[w]) == 0);
     }
     CHECK(child[0].len > 100);
-    CHECK(child[0].len == child[1].len &&
-          memcmp(child[0].data, child[1].data, child[0].len) == 0);
+    CHECK(child[0].len == child[1].len && memcmp(child[0].data, child[1].data, child[0].len) == 0);
     child[0].data[child[0].len < 200 ? child[0].len : 200] = 0;
     CHECK_CONTAINS((const char*)child[0].data, "\"engine\": \"ode\"");
 }

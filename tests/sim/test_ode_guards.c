@@ -53,8 +53,7 @@ static void test_audit_columns(void)
         worst = fmax(worst, fabs(tr->extra[4][i]));
         impulse += tr->extra[0][i];
         /* the balance column is the sum of the others minus E0 */
-        CHECK_NEAR(tr->extra[1][i] + tr->extra[2][i] + tr->extra[3][i] - e0, tr->extra[4][i],
-                   1e-9);
+        CHECK_NEAR(tr->extra[1][i] + tr->extra[2][i] + tr->extra[3][i] - e0, tr->extra[4][i], 1e-9);
     }
     CHECK(worst < 1e-3 * e0);
     /* the anvil's impulse on the housing: M2 (v2+ - v2-) of eq. (4) at the impact */

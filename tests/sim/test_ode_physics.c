@@ -62,8 +62,8 @@ static void test_spring_period(void)
         ode_sim_velocities(&s, u);
         /* energy at the step start: velocity there is the mean of the two half steps */
         double v = 0.5 * (u_prev[B_SUPP] + u[B_SUPP]);
-        e_err = fmax(e_err,
-                     fabs(0.5 * p.M0 * v * v + 0.5 * p.k0 * xs[B_SUPP] * xs[B_SUPP] - e0) / e0);
+        e_err =
+            fmax(e_err, fabs(0.5 * p.M0 * v * v + 0.5 * p.k0 * xs[B_SUPP] * xs[B_SUPP] - e0) / e0);
         memcpy(u_prev, u, sizeof u);
     }
     /* leapfrog's energy error (omega h)^2 / 8 = 1.7e-6, bounded: not growing, not lost */

@@ -81,8 +81,8 @@ static void test_random_groups(void)
         if (agree(&p, false, ""))
             ok++;
         else
-            printf("group %d misses: M %.4f %.4f %.4f kg, k %.3f %.3f N/mm\n", i, p.M0, p.M1,
-                   p.M2, p.k0 / MOLE_N_PER_MM, p.k1 / MOLE_N_PER_MM);
+            printf("group %d misses: M %.4f %.4f %.4f kg, k %.3f %.3f N/mm\n", i, p.M0, p.M1, p.M2,
+                   p.k0 / MOLE_N_PER_MM, p.k1 / MOLE_N_PER_MM);
     }
     printf("random groups within the goal: %d of %d\n", ok, GROUPS);
     CHECK(ok >= 0.95 * GROUPS);
