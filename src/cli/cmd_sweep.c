@@ -615,7 +615,7 @@ static MoleStatus report_grid(FILE* r, const char* dir, int jobs, MoleError* err
 
     /* counts over the rows for the simple readings of "finished the three phases" */
     Table t;
-    long above = 0, below = 0, positive = 0, backward = 0, in_range = 0;
+    long above = 0, below = 0, positive = 0, backward = 0, in_range = 0, mm1 = 0;
     if (table_open(&t, path)) {
         int cf = table_col(&t, "finished"), cs = table_col(&t, "S_mm"),
             cb = table_col(&t, "max_backward_mm");
@@ -626,6 +626,7 @@ static MoleStatus report_grid(FILE* r, const char* dir, int jobs, MoleError* err
             above += S > PAPER_MAX_S;
             below += S < PAPER_MIN_S;
             positive += S > 0;
+            mm1 += S >= 1.0;
             backward += table_num(&t, cb) < 0;
             in_range += S >= PAPER_MIN_S && S <= PAPER_MAX_S;
         }
@@ -679,6 +680,8 @@ static MoleStatus report_grid(FILE* r, const char* dir, int jobs, MoleError* err
             sum.finished, sum.finished - PAPER_FINISHED, smax, smin);
     fprintf(r, "| finished with S > 0 (housing ended forward) | %ld | %+ld | | |\n", positive,
             positive - PAPER_FINISHED);
+    fprintf(r, "| finished with S >= 1 mm (a visible advance) | %ld | %+ld | | |\n", mm1,
+            mm1 - PAPER_FINISHED);
     fprintf(r, "| finished with a backward housing motion before the impact | %ld | %+ld | | |\n",
             backward, backward - PAPER_FINISHED);
     fprintf(r, "| finished with S inside the paper's range [-5.3, 124.2] mm | %ld | %+ld | | |\n",
