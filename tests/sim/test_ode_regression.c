@@ -63,29 +63,53 @@ static void test_named(void)
     agree(&c, true, "point-c");
 }
 
-/* random groups of Table 2's ranges (M 0.1..1.1 kg, k 0.5..9.5 N/mm), fixed seed */
-static void test_random_groups(void)
+/* random groups of Table 2's ranges (M 0.1..1.1 kg, k 0.5..9.5 N/mm), fixed seed; the
+ * second set adds a regolith resistance N of 0..600 N (Figure 10's range) */
+static void test_random_groups(bool with_n, int groups)
 {
-    enum { GROUPS = 200 };
-    uint64_t state = 0x9E3779B97F4A7C15u;
+    uint64_t state = with_n ? 0x2545F4914F6CDD1Du : 0x9E3779B97F4A7C15u;
     int ok = 0;
-    for (int i = 0; i < GROUPS; i++) {
-        double r[5];
-        for (int k = 0; k < 5; k++) {
+    for (int i = 0; i < groups; i++) {
+        double r[6];
+        for (int k = 0; k < 6; k++) {
             state = state * 6364136223846793005u + 1442695040888963407u;
             r[k] = (double)(state >> 11) / 9007199254740992.0;
         }
         MoleParams p = mole_params_paper();
         p.M0 = 0.1 + r[0], p.M1 = 0.1 + r[1], p.M2 = 0.1 + r[2];
         p.k0 = (0.5 + 9 * r[3]) * MOLE_N_PER_MM, p.k1 = (0.5 + 9 * r[4]) * MOLE_N_PER_MM;
+        if (with_n)
+            p.N = 600 * r[5];
         if (agree(&p, false, ""))
             ok++;
         else
-            printf("group %d misses: M %.4f %.4f %.4f kg, k %.3f %.3f N/mm\n", i, p.M0, p.M1, p.M2,
-                   p.k0 / MOLE_N_PER_MM, p.k1 / MOLE_N_PER_MM);
+            printf("group %d misses: M %.4f %.4f %.4f kg, k %.3f %.3f N/mm, N %.1f\n", i, p.M0,
+                   p.M1, p.M2, p.k0 / MOLE_N_PER_MM, p.k1 / MOLE_N_PER_MM, p.N);
     }
-    printf("random groups within the goal: %d of %d\n", ok, GROUPS);
-    CHECK(ok >= 0.95 * GROUPS);
+    printf("random groups%s within the goal: %d of %d\n", with_n ? " with N" : "", ok, groups);
+    CHECK(ok >= 0.95 * groups);
+}
+
+/* the resistance table N(x): a flat table is the constant N exactly; a rising one lands
+ * between the constants of its ends */
+static void test_resistance_table(void)
+{
+    MoleParams c = mole_params_paper(), t = c, lo = c, hi = c;
+    c.N = 150;
+    t.resistance.count = 2;
+    t.resistance.depth[0] = 0, t.resistance.depth[1] = 0.2;
+    t.resistance.force[0] = 150, t.resistance.force[1] = 150;
+    MoleStroke sc, st, slo, shi, sr;
+    MoleError err = {{0}};
+    CHECK(mole_ode_run(&c, NULL, &sc, &err) == MOLE_OK);
+    CHECK(mole_ode_run(&t, NULL, &st, &err) == MOLE_OK);
+    CHECK(sc.displacement == st.displacement);
+    t.resistance.force[0] = 0, t.resistance.force[1] = 300; /* 0 N at release, 1.5 N/mm */
+    lo.N = 0, hi.N = 300;
+    CHECK(mole_ode_run(&t, NULL, &sr, &err) == MOLE_OK);
+    CHECK(mole_ode_run(&lo, NULL, &slo, &err) == MOLE_OK);
+    CHECK(mole_ode_run(&hi, NULL, &shi, &err) == MOLE_OK);
+    CHECK(sr.displacement < slo.displacement && sr.displacement > shi.displacement);
 }
 
 /* the full stroke (--stop rest) of the Table 3 minimum comes to rest after rebounds */
@@ -108,7 +132,9 @@ static void test_full_stroke(void)
 int main(void)
 {
     test_named();
-    test_random_groups();
+    test_random_groups(false, 200);
+    test_random_groups(true, 100);
+    test_resistance_table();
     test_full_stroke();
     return mole_test_exit();
 }
