@@ -298,11 +298,14 @@ static double anvil_gap(const OdeSim* s)
 }
 
 /* the springs as explicit forces (dBodyAddForce), scaled by `kick` (see ode_sim_step).
- * Why not joint stops (a slider's stop ERP/CFM emulating k): ODE turns a stop spring into
- * an implicit (backward Euler) row, which damps the oscillation at first order in dt,
- * measured 11% energy lost over 10 periods at dt = 1e-5 (design.md 6). An explicit force
- * in dWorldStep's symplectic Euler keeps the energy bounded and, with the half kick, is the
- * second-order leapfrog (tests/sim: the period and the convergence order). */
+ * Why not joint stops (a slider stop at the spring's rest with ERP = h k / (h k + c) and
+ * CFM = 1 / (h k + c) emulating k): ODE solves a stop row implicitly, for the position at
+ * the end of the step (backward Euler), which damps the oscillation by O(omega h) per step.
+ * Measured here (0.3 kg on 2 N/mm, 10 periods, c = 0): the stop spring loses 40% of the
+ * energy at h = 1e-4, 5.0% at 1e-5, 0.51% at 1e-6 (first order); the explicit force keeps
+ * it to 2e-5, 8e-9, 7e-10. design.md 6 reports the same (11% at 1e-5 for its case). With
+ * the half kick the explicit force in dWorldStep's symplectic Euler is leapfrog, second
+ * order (tests/sim: the period, the energy over 10 periods, the convergence order). */
 static void apply_springs(OdeSim* s, const double x[3], double kick)
 {
     if (s->springs_off)
