@@ -107,7 +107,9 @@ static void drive_worker(const SweepCtx* ctx, int rank, int size, char* buf)
     for (long c = rank; c < ctx->nchunks; c += size) {
         ChunkHead h;
         sweep_compute_chunk(ctx, &cache, c, buf, &h);
-        MPI_Send(&h, (int)sizeof h, MPI_BYTE, 0, TAG_HEAD, MPI_COMM_WORLD);
+        /* synchronous for the head: it completes only once rank 0 is receiving this chunk,
+         * so an eager rank cannot pile up unexpected messages at rank 0 (memory stays flat) */
+        MPI_Ssend(&h, (int)sizeof h, MPI_BYTE, 0, TAG_HEAD, MPI_COMM_WORLD);
         MPI_Send(buf, (int)h.bytes, MPI_BYTE, 0, TAG_ROWS, MPI_COMM_WORLD);
     }
 }
