@@ -32,7 +32,7 @@ struct MoleRenderer {
     GLuint vao3d, vbo3d, vao2d, vbo2d;
     GLuint atlas_tex;
     Atlas* atlas;
-    FloatBuf opaque, translucent, overlay; /* tessellated vertices, reused across frames */
+    FloatBuf opaque, translucent, overlay, overlay_solid; /* vertices, reused across frames */
     uint8_t* readback;                      /* w * h * 4, bottom-up from GL */
     char info[256];
 };
@@ -302,6 +302,7 @@ void mole_renderer_destroy(MoleRenderer* r)
     }
     atlas_destroy(r->atlas);
     floatbuf_free(&r->opaque), floatbuf_free(&r->translucent), floatbuf_free(&r->overlay);
+    floatbuf_free(&r->overlay_solid);
     free(r->readback);
     free(r);
 }
@@ -460,15 +461,35 @@ static bool text2(MoleRenderer* r, FloatBuf* b, const MoleRenderText* t)
 
 /* ---- the frame ---------------------------------------------------------------------------- */
 
-static void upload_draw(GLuint vao, GLuint vbo, const FloatBuf* b, int floats_per_vertex)
+/* uploads a buffer once per frame: on llvmpipe re-specifying a buffer the pending scene
+ * still reads forces that scene to be rasterised first, so every batch of a frame shares
+ * one upload and is drawn as a range of it */
+static void upload(GLuint vao, GLuint vbo, const FloatBuf* b)
 {
-    if (b->count == 0)
-        return;
     glBindVertexArray(vao);
     glBindBuffer(GL_ARRAY_BUFFER, vbo);
     glBufferData(GL_ARRAY_BUFFER, (GLsizeiptr)(b->count * sizeof(float)), b->data,
                  GL_STREAM_DRAW);
-    glDrawArrays(GL_TRIANGLES, 0, (GLsizei)(b->count / (size_t)floats_per_vertex));
+}
+
+static void draw_range(GLuint vao, size_t first_float, size_t end_float, int floats_per_vertex)
+{
+    if (end_float <= first_float)
+        return;
+    glBindVertexArray(vao);
+    glDrawArrays(GL_TRIANGLES, (GLint)(first_float / (size_t)floats_per_vertex),
+                 (GLsizei)((end_float - first_float) / (size_t)floats_per_vertex));
+}
+
+/* appends src to dst; false when out of memory */
+static bool append(FloatBuf* dst, const FloatBuf* src)
+{
+    if (!floatbuf_reserve(dst, src->count))
+        return false;
+    if (src->count)
+        memcpy(dst->data + dst->count, src->data, src->count * sizeof(float));
+    dst->count += src->count;
+    return true;
 }
 
 MoleStatus mole_render_frame(MoleRenderer* r, const MoleRenderFrame* f, uint8_t* rgba,
@@ -486,17 +507,36 @@ MoleStatus mole_render_frame(MoleRenderer* r, const MoleRenderFrame* f, uint8_t*
         if (!mesh_shape(s->color.a < 1.0f ? &r->translucent : &r->opaque, s))
             return mole_error(err, MOLE_ERR_IO, "out of memory tessellating the frame");
     }
+    /* the 2-D buffer: the background gradient, then the opaque rectangles (drawn without
+     * blending; they come first in the order anyway), then everything that needs blending
+     * for coverage and translucency */
+    FloatBuf* solid = &r->overlay_solid;
     FloatBuf* o = &r->overlay;
-    bool ok = true;
+    solid->count = 0;
+    bool ok = floatbuf_reserve(solid, 6 * VERT2D_FLOATS);
+    if (ok) {
+        double xs[4] = {0, r->w, r->w, 0}, ys[4] = {0, 0, r->h, r->h};
+        MoleRgba top = f->background_top, bot = f->background_bottom;
+        top.a = bot.a = 1.0f;
+        static const int order[6] = {0, 1, 2, 0, 2, 3};
+        for (int i = 0; i < 6; i++) {
+            int k = order[i];
+            vert2(solid, xs[k], ys[k], -1.0f, -1.0f, k < 2 ? top : bot);
+        }
+    }
     for (int i = 0; ok && i < f->rect_count; i++)
-        ok = rect2(o, f->rects[i].x, f->rects[i].y, f->rects[i].w, f->rects[i].h,
-                   f->rects[i].color);
+        ok = rect2(f->rects[i].color.a >= 1.0f ? solid : o, f->rects[i].x, f->rects[i].y,
+                   f->rects[i].w, f->rects[i].h, f->rects[i].color);
     for (int i = 0; ok && i < f->line_count; i++)
         ok = line2(o, &f->lines[i]);
     for (int i = 0; ok && i < f->text_count; i++)
         ok = text2(r, o, &f->texts[i]);
+    size_t end_solid = solid->count, end_opaque = r->opaque.count;
+    ok = ok && append(solid, o) && append(&r->opaque, &r->translucent);
     if (!ok)
-        return mole_error(err, MOLE_ERR_IO, "out of memory building the overlay");
+        return mole_error(err, MOLE_ERR_IO, "out of memory building the frame");
+    FloatBuf* all2d = solid;
+    FloatBuf* all3d = &r->opaque;
     const unsigned char* pixels;
     int row0, row1;
     if (atlas_dirty(r->atlas, &pixels, &row0, &row1)) {
@@ -509,36 +549,31 @@ MoleStatus mole_render_frame(MoleRenderer* r, const MoleRenderFrame* f, uint8_t*
     glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_ms);
     glViewport(0, 0, r->w, r->h);
     glDisable(GL_CULL_FACE);
-    glEnable(GL_BLEND);
+    /* blending only where something is translucent: on llvmpipe a blended pixel is a
+     * read-modify-write of every sample, which costs as much as the shading */
+    glDisable(GL_BLEND);
     /* alpha accumulates to 1 so the image stays opaque under translucent items */
     glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
-    glClearColor(f->background_bottom.r, f->background_bottom.g, f->background_bottom.b, 1.0f);
+    /* a flat background is a clear, which llvmpipe does per tile at almost no cost; a
+     * gradient is a full-screen quad (a shaded, multisampled pass) */
+    MoleRgba bt = f->background_top, bb = f->background_bottom;
+    bool flat = bt.r == bb.r && bt.g == bb.g && bt.b == bb.b;
+    glClearColor(bb.r, bb.g, bb.b, 1.0f);
     glClearDepth(1.0);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
 
-    /* background gradient through the overlay program, before any depth is written */
+    /* the background gradient through the overlay program, before any depth is written */
     glDisable(GL_DEPTH_TEST);
     glUseProgram(r->prog2d);
     glUniform2f(r->u2_size, (float)r->w, (float)r->h);
     glUniform1i(r->u2_atlas, 0);
     glActiveTexture(GL_TEXTURE0);
     glBindTexture(GL_TEXTURE_2D, r->atlas_tex);
-    {
-        FloatBuf bg = {0};
-        float buf[6 * VERT2D_FLOATS];
-        bg.data = buf, bg.capacity = sizeof buf / sizeof buf[0];
-        double xs[4] = {0, r->w, r->w, 0}, ys[4] = {0, 0, r->h, r->h};
-        MoleRgba top = f->background_top, bot = f->background_bottom;
-        top.a = bot.a = 1.0f;
-        static const int order[6] = {0, 1, 2, 0, 2, 3};
-        for (int i = 0; i < 6; i++) {
-            int k = order[i];
-            vert2(&bg, xs[k], ys[k], -1.0f, -1.0f, k < 2 ? top : bot);
-        }
-        upload_draw(r->vao2d, r->vbo2d, &bg, VERT2D_FLOATS);
-    }
+    upload(r->vao2d, r->vbo2d, all2d);
+    if (!flat)
+        draw_range(r->vao2d, 0, 6 * VERT2D_FLOATS, VERT2D_FLOATS);
 
-    /* the 3-D scene: opaque shapes, then translucent ones without depth writes */
+    /* the 3-D scene: opaque shapes, then translucent ones blended without depth writes */
     float vp[16];
     view_projection(&f->camera, r->w, r->h, vp);
     glUseProgram(r->prog3d);
@@ -550,15 +585,20 @@ MoleStatus mole_render_frame(MoleRenderer* r, const MoleRenderFrame* f, uint8_t*
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LEQUAL);
     glDepthMask(GL_TRUE);
-    upload_draw(r->vao3d, r->vbo3d, &r->opaque, VERT3D_FLOATS);
+    upload(r->vao3d, r->vbo3d, all3d);
+    draw_range(r->vao3d, 0, end_opaque, VERT3D_FLOATS);
     glDepthMask(GL_FALSE);
-    upload_draw(r->vao3d, r->vbo3d, &r->translucent, VERT3D_FLOATS);
+    glEnable(GL_BLEND);
+    draw_range(r->vao3d, end_opaque, all3d->count, VERT3D_FLOATS);
     glDepthMask(GL_TRUE);
 
-    /* the overlay on top */
+    /* the overlay on top: opaque rectangles, then the blended rest */
     glDisable(GL_DEPTH_TEST);
     glUseProgram(r->prog2d);
-    upload_draw(r->vao2d, r->vbo2d, o, VERT2D_FLOATS);
+    glDisable(GL_BLEND);
+    draw_range(r->vao2d, 6 * VERT2D_FLOATS, end_solid, VERT2D_FLOATS);
+    glEnable(GL_BLEND);
+    draw_range(r->vao2d, end_solid, all2d->count, VERT2D_FLOATS);
 
     /* resolve the samples, wait for llvmpipe, read back and flip to top-row-first */
     glBindFramebuffer(GL_READ_FRAMEBUFFER, r->fbo_ms);

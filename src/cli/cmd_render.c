@@ -14,6 +14,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "cli.h"
@@ -30,8 +31,10 @@ static const char HELP[] =
     "sliding bar and a block of regolith, a millimetre scale, and an overlay with the time,\n"
     "the phase and the housing's displacement, above a live chart of x(t).\n"
     "\n"
-    "  --out DIR           PNG frames DIR/frame_00000.png... and DIR/frames.csv (the time\n"
-    "                      and the bodies' positions of every frame)\n"
+    "  --out DIR           PNG frames DIR/frame_00000.png... and DIR/frames.csv: per frame\n"
+    "                      the time, the slow-down, x0 x1 x2, where the hammer's centre is\n"
+    "                      drawn (mm along the axis; column hammer_px, row axis_py) and the\n"
+    "                      image scale px_per_mm\n"
     "  --video FILE        an MP4 (H.264) or GIF, encoded by ffmpeg\n"
     "  --size WxH          image size in pixels (default 1280x720)\n"
     "  --fps N             frames per second of playback (default 30)\n"
@@ -40,7 +43,8 @@ static const char HELP[] =
     "                      (default 100; 0 = as --slowmo)\n"
     "  --impact-window S   half-width of the slowed window, seconds (default 0.002)\n"
     "  --hold SECONDS      hold the last frame (default 1; 0 = none)\n"
-    "  --times T1,T2,...   render only these stroke times (seconds) instead of a playback\n"
+    "  --times T1,T2,...   render only these stroke times instead of a playback: seconds,\n"
+    "                      or an event's name (release, impact, stop, ...) or end\n"
     "  --samples N         MSAA samples (default 4, clamped to what the driver offers)\n"
     "At least one of --out and --video is needed. Exit codes: 0 ok, 1 the stroke failed,\n"
     "2 bad input or usage (also a missing ffmpeg).\n";
@@ -269,7 +273,8 @@ static void phase_text(const View* v, double t, const double vel[3], char* name,
         snprintf(line1, lsize, "Friction has stopped the housing.");
         snprintf(line2, lsize, "This stroke moved it %+.2f mm.", s->displacement / MOLE_MM);
     } else if (s->impacts > 0 && t >= s->first_impact) {
-        if (t - s->first_impact < 1.5e-4) {
+        /* the banner stays 1 ms, a few frames of the slowed window */
+        if (t - s->first_impact < 1e-3) {
             snprintf(name, nsize, "IMPACT");
             snprintf(line1, lsize, "The hammer strikes the anvil and hands its");
             snprintf(line2, lsize, "momentum to the housing.");
@@ -317,7 +322,8 @@ static void chart(FrameBuild* b, const View* v, double t, double cx, double cy, 
     double lo = v->y_lo, hi = v->y_hi;
     double pad = 0.08 * (hi - lo > 1 ? hi - lo : 1);
     lo -= pad, hi += pad;
-    add_rect(b, cx - 60 * s, cy - 28 * s, cw + 80 * s, ch + 58 * s, rgba(1, 1, 1, 0.82f));
+    /* opaque: the renderer draws opaque rectangles without blending, which is cheaper */
+    add_rect(b, cx - 60 * s, cy - 28 * s, cw + 80 * s, ch + 58 * s, rgba(0.975f, 0.978f, 0.985f, 1));
     MoleRgba axis = rgba(0.45f, 0.47f, 0.52f, 1);
     add_line(b, cx, cy + ch, cx + cw, cy + ch, 1.2 * s, axis);
     add_line(b, cx, cy, cx, cy + ch, 1.2 * s, axis);
@@ -414,6 +420,8 @@ static void build_frame(FrameBuild* b, const View* v, double t, double rate, int
      * paper's model drops the hammer after the impact (eq. 5), so its coordinate may run on
      * through the suppressor; the picture keeps the hammer against the spring instead */
     double spring_free = g->force_spring_length + v->p.preload;
+    bool hammer_dropped = v->p.stop == MOLE_STOP_PAPER && v->stroke.impacts > 0 &&
+                          t > v->stroke.first_impact;
     double hammer_c = v->centre[1] + x[1];
     double hammer0_min = supp1 + 0.25 * g->force_spring_length;
     if (hammer_c - 0.5 * g->hammer_length < hammer0_min)
@@ -497,7 +505,9 @@ static void build_frame(FrameBuild* b, const View* v, double t, double rate, int
     to_px(b, 0, ground, axis_px);
     double row_dn = axis_px[1] + 30 * s;
     label(b, supp_c, g->suppressor_radius, row_up, "suppressor M0", COL_SUPPRESSOR);
-    label(b, hammer_c, g->hammer_radius, row_up, "hammer M1", COL_HAMMER);
+    label(b, hammer_c, g->hammer_radius, row_up,
+          hammer_dropped ? "hammer M1 (out of the model)" : "hammer M1",
+          COL_HAMMER);
     label(b, house1 - 0.5 * g->anvil_thickness, ri, row_up - 24 * s, "anvil",
           COL_HOUSING_CUT);
     label(b, house0 + 0.045, R, row_up, "housing M2 (cut open)", COL_HOUSING_CUT);
@@ -539,8 +549,12 @@ static void build_frame(FrameBuild* b, const View* v, double t, double rate, int
              "housing x2 = %+.2f mm", x2 / MOLE_MM);
     add_text(b, rx, 130 * s, 16, false, MOLE_ANCHOR_RIGHT, COL_TEXT,
              "housing v2 = %+.3f m/s", vel[2]);
-    add_text(b, rx, 152 * s, 16, false, MOLE_ANCHOR_RIGHT, COL_TEXT, "hammer v1 = %+.3f m/s",
-             vel[1]);
+    if (hammer_dropped)
+        add_text(b, rx, 152 * s, 16, false, MOLE_ANCHOR_RIGHT, COL_MUTED,
+                 "hammer: left the model at the impact");
+    else
+        add_text(b, rx, 152 * s, 16, false, MOLE_ANCHOR_RIGHT, COL_TEXT,
+                 "hammer v1 = %+.3f m/s", vel[1]);
 
     /* the live chart along the bottom */
     double cy = ruler_y + 62 * s;
@@ -624,16 +638,26 @@ static bool schedule_playback(Schedule* s, const View* v, const PlaybackArgs* pa
 }
 
 /* "0.001,0.017" -> times */
-static int schedule_times(Schedule* s, const char* list, double t_max)
+static int schedule_times(Schedule* s, const View* v, const char* list, double t_max)
 {
     size_t cap = 0;
     char buf[2048];
     snprintf(buf, sizeof buf, "%s", list);
-    for (char* tok = strtok(buf, ","); tok; tok = strtok(NULL, ",")) {
-        double t;
-        if (!mole_parse_double(tok, &t) || t < 0 || t > t_max)
-            return cli_usage_error("--times: '%s' is not a time from 0 to t_max %g s", tok,
-                                   t_max);
+    char* save = NULL;
+    for (char* tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+        double t = NAN;
+        /* an event's name stands for its first time, `end` for the end of the stroke */
+        if (strcmp(tok, "end") == 0)
+            t = v->stroke.t_end;
+        for (int k = 0; k < MOLE_EV_KIND_COUNT && isnan(t); k++)
+            if (strcmp(tok, mole_event_name((MoleEventKind)k)) == 0) {
+                t = event_time(&v->stroke, (MoleEventKind)k);
+                if (isnan(t))
+                    return cli_usage_error("--times: this stroke has no '%s' event", tok);
+            }
+        if (isnan(t) && (!mole_parse_double(tok, &t) || t < 0 || t > t_max))
+            return cli_usage_error("--times: '%s' is neither a time from 0 to t_max %g s nor "
+                                   "an event (release, impact, stop, ..., end)", tok, t_max);
         if (!schedule_push(s, &cap, t, 1.0))
             return cli_usage_error("--times: out of memory");
     }
@@ -767,7 +791,7 @@ int cmd_render(int argc, char** argv)
         return rc;
     Schedule sched = {0};
     if (a.times) {
-        rc = schedule_times(&sched, a.times, v.p.t_max);
+        rc = schedule_times(&sched, &v, a.times, v.p.t_max);
     } else if (!schedule_playback(&sched, &v, &a.play)) {
         rc = cli_usage_error("out of memory planning the frames");
     }
@@ -856,6 +880,13 @@ done:
 /* ---- bench ------------------------------------------------------------------------------- */
 
 
+static double cpu_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
 /* design.md 5: a 1280x720 anti-aliased frame < 40 ms (median; the first, which compiles
  * the shaders and rasterises the glyphs, apart) and a 300-frame MP4 < 30 s */
 void cli_bench_render(FILE* out)
@@ -882,7 +913,12 @@ void cli_bench_render(FILE* out)
             def.height, mole_renderer_samples(r));
     enum { RUNS = 40 };
     double samples[RUNS], build[RUNS], first = 0;
+    /* CPU time of the whole process (llvmpipe's raster threads included): the work a frame
+     * costs, which a loaded machine does not inflate the way it does wall time */
+    double cpu0 = 0;
     for (int i = 0; i <= RUNS; i++) {
+        if (i == 1)
+            cpu0 = cpu_seconds();
         double t = v.stroke.t_end * (i % 20) / 19.0;
         double t0 = mole_wall_seconds();
         build_frame(b, &v, t, 20, def.width, def.height);
@@ -897,12 +933,15 @@ void cli_bench_render(FILE* out)
         else
             samples[i - 1] = t2 - t0, build[i - 1] = t1 - t0;
     }
+    double cpu = (cpu_seconds() - cpu0) / RUNS;
     MoleSpread sp = mole_spread(samples, RUNS), bs = mole_spread(build, RUNS);
     fprintf(out, "  context + framebuffers + fonts   %8.2f ms\n", t_create * 1e3);
     fprintf(out, "  first frame (shaders, glyphs)    %8.2f ms\n", first * 1e3);
     fprintf(out, "  frame median                     %8.2f ms  (p10 %.2f, p90 %.2f; goal < 40)\n",
             sp.median * 1e3, sp.p10 * 1e3, sp.p90 * 1e3);
     fprintf(out, "    of which building the description %5.2f ms\n", bs.median * 1e3);
+    fprintf(out, "  CPU per frame (all threads)      %8.2f ms  (%ld cores)\n", cpu * 1e3,
+            sysconf(_SC_NPROCESSORS_ONLN));
     /* the MP4: 300 frames through the ffmpeg pipe, rendering and encoding overlapped */
     char exe[4096];
     if (!mole_ffmpeg_path(exe, sizeof exe)) {
