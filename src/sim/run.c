@@ -20,7 +20,7 @@
  * this fraction of E0 can no longer move the housing measurably (1e-6 E0 ~ 2 uJ) */
 #define REST_ENERGY_REL 1e-6
 
-enum { COL_IMPULSE, COL_KINETIC, COL_SPRING, COL_FRICTION, COL_BALANCE, COL_COUNT };
+enum { COL_IMPULSE, COL_KINETIC, COL_SPRING, COL_FRICTION, COL_LOSS, COL_BALANCE, COL_COUNT };
 
 /* the state at one step time: positions, velocities (interpolated), energy budget */
 typedef struct Sample {
@@ -37,7 +37,8 @@ typedef struct Driver {
     int col[COL_COUNT];
     double e0;          /* J */
     double dissipated;  /* J, work of friction on the housing, >= 0 */
-    double dropped;     /* J, force-spring energy the paper's rule removes at the impact */
+    double dropped;     /* J, taken out at impacts: by e < 1, and the force-spring energy the
+                           paper's rule drops with the hammer */
     double impulse_acc; /* N s, anvil impulse since the last sample */
     double t_n;         /* s, time of x_n */
     double x_n[3], x_nm1[3];
@@ -78,6 +79,7 @@ static void budget(const Driver* d, const double y[6], double extra[COL_COUNT])
     extra[COL_KINETIC] = k;
     extra[COL_SPRING] = u;
     extra[COL_FRICTION] = d->dissipated;
+    extra[COL_LOSS] = d->dropped;
     extra[COL_BALANCE] = k + u + d->dissipated + d->dropped - d->e0;
     extra[COL_IMPULSE] = d->impulse_acc;
 }
@@ -140,25 +142,38 @@ static MoleStatus fail(Driver* d, MoleError* err, const char* what)
                       d->t_n, d->stats.steps, d->s->h_prev, what);
 }
 
-/* the full stroke's rest: the housing is stuck and nothing left inside can move it again */
+/* the full stroke's rest: the housing is stuck and nothing left inside can move it again.
+ * The model has no damping inside, so the suppressor may swing on its springs for ever once
+ * the housing sticks; that is rest when the largest force the swing can put on the housing
+ * stays below f. With E_s the suppressor's energy relative to the housing:
+ * - hammer out of the swing's reach: the force is k0 (x0 - x2), at most k0 A;
+ * - hammer resting against the anvil: the swing presses it there through k1, and the force
+ *   on the housing (k0 plus the anvil's push) is at most sqrt(2 (k0 + k1) E_s);
+ * - hammer resting anywhere else within reach: the swing would launch it, so rest only when
+ *   E_s itself is negligible.
+ * In every case the hammer must have (almost) no energy relative to the housing: 1e-6 E0
+ * delivered to the anvil moves the housing by < 1 um. */
 static bool at_rest(const Driver* d, const Sample* cur)
 {
     const MoleParams* p = &d->s->p;
     const double* y = cur->y;
     if (d->dir != 0)
         return false;
-    /* the suppressor oscillates on k0 about the housing: its largest pull k0 A stays < f */
+    double eps = REST_ENERGY_REL * d->e0;
+    double v1r = y[4] - y[5];
+    if (!(0.5 * p->M1 * v1r * v1r < eps))
+        return false;
     double rel = y[0] - y[2], vrel = y[3] - y[5];
-    double amp = sqrt(rel * rel + p->M0 / p->k0 * vrel * vrel);
-    if (!(p->k0 * amp < friction_force(p, p->mu_s, y[2])))
-        return false;
-    /* the hammer has (almost) no energy relative to the housing and the suppressor's swing
-     * cannot reach its spring */
     double c = ode_sim_compression(d->s, y);
-    double eh = 0.5 * p->M1 * (y[4] - y[5]) * (y[4] - y[5]) + (c > 0 ? 0.5 * p->k1 * c * c : 0);
-    if (!(eh < REST_ENERGY_REL * d->e0))
-        return false;
-    return y[1] - (y[2] + amp) >= p->preload || c > 0;
+    double es = 0.5 * p->M0 * vrel * vrel + 0.5 * p->k0 * rel * rel +
+                (c > 0 && !d->s->force_spring_dropped ? 0.5 * p->k1 * c * c : 0.0);
+    double f = friction_force(p, p->mu_s, y[2]);
+    double amp = sqrt(rel * rel + p->M0 / p->k0 * vrel * vrel);
+    if (c <= 0 && y[1] - (y[2] + amp) >= p->preload)
+        return p->k0 * amp < f;
+    if (p->gap - (y[1] - y[2]) < SIM_SURFACE_LAYER)
+        return sqrt(2 * (p->k0 + p->k1) * es) < f;
+    return es < eps;
 }
 
 static void finish(Driver* d, MoleEnd end, double t, double x2)
@@ -203,8 +218,9 @@ MoleStatus mole_ode_run_config(const MoleParams* p, const MoleRunOptions* opt,
     for (int c = 0; c < COL_COUNT; c++)
         d.col[c] = -1;
     if (d.traj && d.traj->count == 0) {
-        static const char* const names[COL_COUNT] = {"anvil_impulse_N_s", "kinetic_J", "spring_J",
-                                                     "friction_work_J", "energy_balance_J"};
+        static const char* const names[COL_COUNT] = {"anvil_impulse_N_s", "kinetic_J",
+                                                     "spring_J",          "friction_work_J",
+                                                     "impact_loss_J",     "energy_balance_J"};
         for (int c = 0; c < COL_COUNT; c++)
             d.col[c] = mole_traj_add_column(d.traj, names[c], 1.0);
     }
@@ -266,6 +282,7 @@ MoleStatus mole_ode_run_config(const MoleParams* p, const MoleRunOptions* opt,
             cur.y[3 + i] = info.anvil_contact ? u_n[i] : d.u_nm1[i] + (u_n[i] - d.u_nm1[i]) * wgt;
         }
         d.impulse_acc += info.anvil_impulse;
+        d.dropped += info.impact_loss;
         budget(&d, cur.y, cur.extra);
         /* the friction work of the step just taken belongs to the state at t_n+1 */
         d.dissipated -= info.friction_work;

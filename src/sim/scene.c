@@ -448,9 +448,11 @@ void ode_sim_step(OdeSim* s, double h, OdeStepInfo* info)
         /* and the sub-step takes no time: its drift is undone and the clock stays, so the
          * forces it left out (kick 0) are not missed either. The velocities after the touch
          * are carried the tau to now with the model's forces after it. */
-        double v_plus[3], a[3];
-        for (int i = 0; i < 3; i++)
+        double v_plus[3], a[3], mass[3] = {p->M0, p->M1, p->M2};
+        for (int i = 0; i < 3; i++) {
             v_plus[i] = dBodyGetLinearVel(s->body[i])[0];
+            info->impact_loss += 0.5 * mass[i] * (mole_sq(v_minus[i]) - mole_sq(v_plus[i]));
+        }
         model_accel(s, x, v_plus, a);
         for (int i = 0; i < 3; i++) {
             const dReal* pos = dBodyGetPosition(s->body[i]);

@@ -19,7 +19,10 @@
 
 /* runs one stroke (MoleEngineFn shape). opt may be NULL; opt->dt overrides the step,
  * opt->traj (not owned) receives the standard columns plus the extra ones named
- * anvil_impulse_N_s, kinetic_J, spring_J, friction_work_J, energy_balance_J.
+ * anvil_impulse_N_s (per sample), kinetic_J, spring_J, friction_work_J (dissipated so far),
+ * impact_loss_J (taken by bounces with e < 1 and by the paper's rule dropping a still
+ * compressed force spring with the hammer) and energy_balance_J (the sum of the four
+ * energies minus the preload's 1/2 k1 c^2: zero up to the integration error).
  * Returns MOLE_OK when the stroke ended by its rule (p->stop: paper or rest), MOLE_ERR_LIMIT
  * at t_max, MOLE_ERR_DIVERGED on NaN, energy growth or deep penetration (err names the time,
  * the step and the reason), MOLE_ERR_INVALID when the layout does not fit the tube. */

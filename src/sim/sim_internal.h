@@ -31,6 +31,7 @@ typedef struct OdeStepInfo {
     bool anvil_contact;   /* hammer and anvil overlapped at the start of the step */
     double anvil_depth;   /* m, their overlap then */
     double anvil_impulse; /* N s, impulse of the anvil contact on the housing along +x */
+    double impact_loss;   /* J, kinetic energy the bounce took (e < 1) in an impulse step */
     double friction_work; /* J, work done on the housing by bar friction and regolith (<= 0) */
     double bar_depth;     /* m, deepest housing-bar contact */
 } OdeStepInfo;

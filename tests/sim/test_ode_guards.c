@@ -47,13 +47,14 @@ static void test_audit_columns(void)
     MoleStroke s;
     MoleError err = {{0}};
     CHECK(mole_ode_run(&p, &opt, &s, &err) == MOLE_OK);
-    CHECK(tr->extra_count == 5);
+    CHECK(tr->extra_count == 6);
     double e0 = 0.5 * p.k1 * p.preload * p.preload, worst = 0, impulse = 0;
     for (size_t i = 0; i < tr->count; i++) {
-        worst = fmax(worst, fabs(tr->extra[4][i]));
+        worst = fmax(worst, fabs(tr->extra[5][i]));
         impulse += tr->extra[0][i];
         /* the balance column is the sum of the others minus E0 */
-        CHECK_NEAR(tr->extra[1][i] + tr->extra[2][i] + tr->extra[3][i] - e0, tr->extra[4][i], 1e-9);
+        CHECK_NEAR(tr->extra[1][i] + tr->extra[2][i] + tr->extra[3][i] + tr->extra[4][i] - e0,
+                   tr->extra[5][i], 1e-9);
     }
     CHECK(worst < 1e-3 * e0);
     /* the anvil's impulse on the housing: M2 (v2+ - v2-) of eq. (4) at the impact */

@@ -112,21 +112,31 @@ static void test_resistance_table(void)
     CHECK(sr.displacement < slo.displacement && sr.displacement > shi.displacement);
 }
 
-/* the full stroke (--stop rest) of the Table 3 minimum comes to rest after rebounds */
+/* the full stroke (--stop rest) of the Table 3 minimum with e = 0.5 comes to rest after
+ * rebounds (measured: 65 impacts, at rest at 0.355 s, the hammer against the anvil and the
+ * suppressor swinging below the friction limit); the budget books the bounce losses */
 static void test_full_stroke(void)
 {
     MoleParams p = named(0.3, 1.1, 0.1, 9.5, 4.5, 20);
     p.stop = MOLE_STOP_REST;
-    p.t_max = 5;
+    p.e = 0.5;
+    MoleTrajectory* tr = mole_traj_create(1e-4, p.t_max);
+    MoleRunOptions opt = {.traj = tr};
     MoleStroke o;
     MoleError err = {{0}};
-    CHECK(mole_ode_run(&p, NULL, &o, &err) == MOLE_OK);
+    CHECK(mole_ode_run(&p, &opt, &o, &err) == MOLE_OK);
     CHECK(o.end == MOLE_END_REST);
     CHECK(o.finished);
     CHECK(o.impacts > 1);
+    CHECK(o.t_end < 1.0);
     /* the rest event closes the list, unless the list overflowed (rebounds make many) */
     CHECK(o.events_dropped > 0 ||
           (o.event_count > 0 && o.events[o.event_count - 1].kind == MOLE_EV_REST));
+    double worst = 0, e0 = 0.5 * p.k1 * p.preload * p.preload;
+    for (size_t i = 0; i < tr->count; i++)
+        worst = fmax(worst, fabs(tr->extra[5][i]));
+    CHECK(worst < 0.01 * e0); /* measured 0.17% */
+    mole_traj_destroy(tr);
 }
 
 int main(void)
