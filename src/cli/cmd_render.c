@@ -162,6 +162,9 @@ typedef struct FrameBuild {
     int w, h;
     double s; /* px per "design pixel": sizes are laid out for 720 rows and scaled */
     double hammer_x; /* m, where the hammer's centre is drawn (frames.csv) */
+    MoleRenderer* r; /* measures text for the labels' layout */
+    int label_count;
+    double label_box[16][4]; /* px: x0, x1, y0, y1 of the labels placed so far */
 } FrameBuild;
 
 static MoleRgba rgba(float r, float g, float b, float a)
@@ -296,17 +299,34 @@ static void phase_text(const View* v, double t, const double vel[3], char* name,
     }
 }
 
-/* a label above or below the mole with a leader line to the point it names */
+/* a label above or below the mole with a leader line to the point it names; a label that
+ * would overlap one already placed moves a row further away from the mole */
 static void label(FrameBuild* b, double wx, double wy, double row_y, const char* text,
                   MoleRgba color)
 {
     double px[2];
     to_px(b, wx, wy, px);
-    double s = b->s;
+    double s = b->s, size = 15;
     bool above = row_y < px[1];
+    double half = 0.5 * mole_render_text_width(b->r, text, size * s, true) + 6 * s;
+    for (int tries = 0; tries < 4; tries++) {
+        bool clash = false;
+        for (int i = 0; i < b->label_count && !clash; i++) {
+            const double* q = b->label_box[i];
+            clash = px[0] - half < q[1] && px[0] + half > q[0] && row_y - 16 * s < q[3] &&
+                    row_y + 6 * s > q[2];
+        }
+        if (!clash)
+            break;
+        row_y += above ? -24 * s : 24 * s;
+    }
+    if (b->label_count < 16) {
+        double* q = b->label_box[b->label_count++];
+        q[0] = px[0] - half, q[1] = px[0] + half, q[2] = row_y - 16 * s, q[3] = row_y + 6 * s;
+    }
     add_line(b, px[0], px[1], px[0], above ? row_y + 4 * s : row_y - 15 * s, 1.3 * s,
              rgba(color.r * 0.7f, color.g * 0.7f, color.b * 0.7f, 0.8f));
-    MoleRenderText* t = add_text(b, px[0], row_y, 15, true, MOLE_ANCHOR_CENTER,
+    MoleRenderText* t = add_text(b, px[0], row_y, size, true, MOLE_ANCHOR_CENTER,
                                  rgba(color.r * 0.75f, color.g * 0.75f, color.b * 0.75f, 1),
                                  "%s", text);
     t->box = rgba(1, 1, 1, 0.75f);
@@ -394,9 +414,12 @@ static void chart(FrameBuild* b, const View* v, double t, double cx, double cy, 
 }
 
 /* builds everything frame `t` shows; rate is the playback slow-down for the overlay */
-static void build_frame(FrameBuild* b, const View* v, double t, double rate, int w, int h)
+static void build_frame(FrameBuild* b, MoleRenderer* r, const View* v, double t, double rate,
+                        int w, int h)
 {
     memset(&b->frame, 0, sizeof b->frame);
+    b->r = r;
+    b->label_count = 0;
     b->w = w, b->h = h;
     b->s = h / 720.0;
     if (w / 1280.0 < b->s)
@@ -515,8 +538,13 @@ static void build_frame(FrameBuild* b, const View* v, double t, double rate, int
     label(b, 0.5 * (supp1 + k1_end), -0.012, row_dn, "force spring k1", COL_FORCE);
     label(b, house0 + 0.5 * g->plug_thickness, -ri, row_dn, "rear plug",
           COL_HOUSING_CUT);
-    label(b, face + 0.5 * (far - 0.05 - face), top, row_up - 24 * s, "regolith block",
-          rgba(0.45f, 0.36f, 0.26f, 1));
+    /* the block stands still: its name sits on it, at the far end the nose never reaches */
+    double block_px[2];
+    to_px(b, face, ground, block_px);
+    MoleRenderText* rt = add_text(b, w - 18 * s, block_px[1] - 12 * s, 15, true,
+                                  MOLE_ANCHOR_RIGHT, rgba(0.30f, 0.23f, 0.15f, 1),
+                                  "regolith block (resistance N)");
+    rt->box = rgba(1, 0.97f, 0.90f, 0.55f);
 
     /* the overlay: what, when, which phase, how far */
     double tx = 26 * s;
@@ -839,7 +867,7 @@ int cmd_render(int argc, char** argv)
     }
     double t0 = mole_wall_seconds();
     for (size_t i = 0; i < sched.count; i++) {
-        build_frame(b, &v, sched.t[i], sched.rate[i], a.w, a.h);
+        build_frame(b, r, &v, sched.t[i], sched.rate[i], a.w, a.h);
         if ((st = mole_render_frame(r, &b->frame, img, &err)) != MOLE_OK)
             goto done;
         if (video && (st = mole_video_write(video, img, &err)) != MOLE_OK)
@@ -921,7 +949,7 @@ void cli_bench_render(FILE* out)
             cpu0 = cpu_seconds();
         double t = v.stroke.t_end * (i % 20) / 19.0;
         double t0 = mole_wall_seconds();
-        build_frame(b, &v, t, 20, def.width, def.height);
+        build_frame(b, r, &v, t, 20, def.width, def.height);
         double t1 = mole_wall_seconds();
         if (mole_render_frame(r, &b->frame, img, &err) != MOLE_OK) {
             fprintf(out, "render: frame failed: %s\n", err.msg);
@@ -954,7 +982,7 @@ void cli_bench_render(FILE* out)
     MoleVideo* video = mole_video_open(path, def.width, def.height, 30, &err);
     MoleStatus st = video ? MOLE_OK : MOLE_ERR_IO;
     for (int i = 0; st == MOLE_OK && i < 300; i++) {
-        build_frame(b, &v, v.stroke.t_end * i / 299.0, 20, def.width, def.height);
+        build_frame(b, r, &v, v.stroke.t_end * i / 299.0, 20, def.width, def.height);
         st = mole_render_frame(r, &b->frame, img, &err);
         if (st == MOLE_OK)
             st = mole_video_write(video, img, &err);
