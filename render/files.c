@@ -155,7 +155,8 @@ MoleVideo* mole_video_open(const char* path, int w, int h, double fps, MoleError
     if (!mole_ffmpeg_path(exe, sizeof exe)) {
         mole_error(err, MOLE_ERR_UNSUPPORTED,
                    "ffmpeg not found on PATH (install the Debian package ffmpeg, or set "
-                   "MOLE_FFMPEG): cannot write %s", path);
+                   "MOLE_FFMPEG): cannot write %s",
+                   path);
         return NULL;
     }
     MoleVideo* v = calloc(1, sizeof *v);

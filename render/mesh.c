@@ -128,8 +128,8 @@ static void strip(FloatBuf* b, V3 a, V3 axis, double len, V3 p, V3 q, double r, 
 }
 
 /* an annulus (ri = 0: a disc) at centre c facing normal n */
-static void ring(FloatBuf* b, V3 c, V3 n, V3 p, V3 q, double ri, double ro, double th0,
-                 double th1, int steps, MoleRgba col)
+static void ring(FloatBuf* b, V3 c, V3 n, V3 p, V3 q, double ri, double ro, double th0, double th1,
+                 int steps, MoleRgba col)
 {
     for (int i = 0; i < steps; i++) {
         double t0 = th0 + (th1 - th0) * i / steps, t1 = th0 + (th1 - th0) * (i + 1) / steps;
@@ -210,9 +210,9 @@ static bool coil(FloatBuf* b, const MoleRenderShape* s)
         double t = (double)i / segs, th = 2.0 * PI * s->turns * t;
         V3 r = add(scale(p, cos(th)), scale(q, sin(th)));
         V3 c = add(add(a, scale(u, len * t)), scale(r, s->radius));
-        V3 tangent = normalize(add(scale(add(scale(p, -sin(th)), scale(q, cos(th))),
-                                         2.0 * PI * s->turns * s->radius),
-                                   scale(u, len)));
+        V3 tangent = normalize(
+            add(scale(add(scale(p, -sin(th)), scale(q, cos(th))), 2.0 * PI * s->turns * s->radius),
+                scale(u, len)));
         V3 w = normalize(cross(tangent, r));
         r = normalize(cross(w, tangent));
         if (i > 0) {
@@ -253,10 +253,14 @@ static bool box(FloatBuf* b, const MoleRenderShape* s)
 bool mesh_shape(FloatBuf* out, const MoleRenderShape* s)
 {
     switch (s->kind) {
-    case MOLE_SHAPE_CYLINDER: return cylinder_or_tube(out, s, false);
-    case MOLE_SHAPE_TUBE: return cylinder_or_tube(out, s, true);
-    case MOLE_SHAPE_COIL: return coil(out, s);
-    case MOLE_SHAPE_BOX: return box(out, s);
+    case MOLE_SHAPE_CYLINDER:
+        return cylinder_or_tube(out, s, false);
+    case MOLE_SHAPE_TUBE:
+        return cylinder_or_tube(out, s, true);
+    case MOLE_SHAPE_COIL:
+        return coil(out, s);
+    case MOLE_SHAPE_BOX:
+        return box(out, s);
     }
     return true;
 }

@@ -121,8 +121,7 @@ static void draw_panel(const MolePlotPanel* p, double vy0, double vy1, double** 
         pllsty(1);
         if (mk->label) {
             plschr(0, TEXT_SCALE * 0.8);
-            plptex(x + 0.006 * (xmax - xmin), ymax - 0.03 * (ymax - ymin), 0, -1, 0.0,
-                   mk->label);
+            plptex(x + 0.006 * (xmax - xmin), ymax - 0.03 * (ymax - ymin), 0, -1, 0.0, mk->label);
             plschr(0, TEXT_SCALE * 1.0);
         }
     }
@@ -172,13 +171,12 @@ static void draw_panel(const MolePlotPanel* p, double vy0, double vy1, double** 
                      (p->legend == MOLE_CORNER_TOP_LEFT || p->legend == MOLE_CORNER_BOTTOM_LEFT
                           ? PL_POSITION_LEFT
                           : PL_POSITION_RIGHT) |
-                     (p->legend == MOLE_CORNER_BOTTOM_RIGHT ||
-                              p->legend == MOLE_CORNER_BOTTOM_LEFT
+                     (p->legend == MOLE_CORNER_BOTTOM_RIGHT || p->legend == MOLE_CORNER_BOTTOM_LEFT
                           ? PL_POSITION_BOTTOM
                           : PL_POSITION_TOP),
                  0.01, 0.02, 0.05, COL_BG, COL_GRID, 1, 0, p->legend_columns, nleg, opt, 0.6,
-                 TEXT_SCALE * 0.95, 1.6, 0.0, tcol, text, NULL,
-                 NULL, NULL, NULL, lcol, lsty, lwid, scol, sscale, snum, syms);
+                 TEXT_SCALE * 0.95, 1.6, 0.0, tcol, text, NULL, NULL, NULL, NULL, lcol, lsty, lwid,
+                 scol, sscale, snum, syms);
         plscol0a(COL_BG, 255, 255, 255, 1.0);
     }
 }
@@ -187,11 +185,10 @@ MoleStatus mole_plot_png(const char* path, int w, int h, const char* title,
                          const MolePlotPanel* panels, int panel_count, MoleError* err)
 {
     if (w < 64 || h < 64 || w > 8192 || h > 8192)
-        return mole_error(err, MOLE_ERR_INVALID, "plot size %dx%d: each side must be 64 to 8192",
-                          w, h);
+        return mole_error(err, MOLE_ERR_INVALID, "plot size %dx%d: each side must be 64 to 8192", w,
+                          h);
     if (panel_count < 1 || panel_count > 4)
-        return mole_error(err, MOLE_ERR_INVALID, "a plot has 1 to 4 panels (got %d)",
-                          panel_count);
+        return mole_error(err, MOLE_ERR_INVALID, "a plot has 1 to 4 panels (got %d)", panel_count);
     /* scratch for the transformed series */
     int most = 1;
     for (int p = 0; p < panel_count; p++)

@@ -7,9 +7,9 @@
  * exports (GL_GLEXT_PROTOTYPES); linking libGL as well would route them to a GLX dispatch
  * that silently does nothing. */
 #define GL_GLEXT_PROTOTYPES 1
-#include <GL/osmesa.h>
 #include <GL/gl.h>
 #include <GL/glext.h>
+#include <GL/osmesa.h>
 
 #include <math.h>
 #include <stdio.h>
@@ -26,14 +26,14 @@ struct MoleRenderer {
     unsigned char dummy[16 * 16 * 4]; /* OSMesa's own framebuffer, unused: we draw to FBOs */
     int w, h, samples;
     GLuint fbo_ms, rb_color_ms, rb_depth_ms; /* multisampled target */
-    GLuint fbo_resolved, rb_resolved;       /* single-sampled, read back */
+    GLuint fbo_resolved, rb_resolved;        /* single-sampled, read back */
     GLuint prog3d, prog2d;
     GLint u3_vp, u3_light, u3_view, u2_size, u2_atlas;
     GLuint vao3d, vbo3d, vao2d, vbo2d;
     GLuint atlas_tex;
     Atlas* atlas;
     FloatBuf opaque, translucent, overlay, overlay_solid; /* vertices, reused across frames */
-    uint8_t* readback;                      /* w * h * 4, bottom-up from GL */
+    uint8_t* readback;                                    /* w * h * 4, bottom-up from GL */
     char info[256];
 };
 
@@ -82,16 +82,15 @@ static const char* VS2D =
     "}\n";
 
 /* uv < 0 marks solid quads, so rectangles, lines and glyphs share one draw in order */
-static const char* FS2D =
-    "#version 330 core\n"
-    "in vec2 v_uv;\n"
-    "in vec4 v_col;\n"
-    "uniform sampler2D u_atlas;\n"
-    "out vec4 o_col;\n"
-    "void main() {\n"
-    "  float cover = v_uv.x < 0.0 ? 1.0 : texture(u_atlas, v_uv).r;\n"
-    "  o_col = vec4(v_col.rgb, v_col.a * cover);\n"
-    "}\n";
+static const char* FS2D = "#version 330 core\n"
+                          "in vec2 v_uv;\n"
+                          "in vec4 v_col;\n"
+                          "uniform sampler2D u_atlas;\n"
+                          "out vec4 o_col;\n"
+                          "void main() {\n"
+                          "  float cover = v_uv.x < 0.0 ? 1.0 : texture(u_atlas, v_uv).r;\n"
+                          "  o_col = vec4(v_col.rgb, v_col.a * cover);\n"
+                          "}\n";
 
 static GLuint compile(GLenum kind, const char* src, MoleError* err)
 {
@@ -149,8 +148,7 @@ static void make_vao(GLuint* vao, GLuint* vbo, const int* sizes, int count)
     int offset = 0;
     for (int i = 0; i < count; i++) {
         glEnableVertexAttribArray((GLuint)i);
-        glVertexAttribPointer((GLuint)i, sizes[i], GL_FLOAT, GL_FALSE,
-                              stride * (int)sizeof(float),
+        glVertexAttribPointer((GLuint)i, sizes[i], GL_FLOAT, GL_FALSE, stride * (int)sizeof(float),
                               (const void*)(size_t)(offset * (int)sizeof(float)));
         offset += sizes[i];
     }
@@ -164,14 +162,12 @@ static bool make_targets(MoleRenderer* r, MoleError* err)
     glRenderbufferStorageMultisample(GL_RENDERBUFFER, r->samples, GL_RGBA8, r->w, r->h);
     glGenRenderbuffers(1, &r->rb_depth_ms);
     glBindRenderbuffer(GL_RENDERBUFFER, r->rb_depth_ms);
-    glRenderbufferStorageMultisample(GL_RENDERBUFFER, r->samples, GL_DEPTH_COMPONENT24, r->w,
-                                     r->h);
+    glRenderbufferStorageMultisample(GL_RENDERBUFFER, r->samples, GL_DEPTH_COMPONENT24, r->w, r->h);
     glGenFramebuffers(1, &r->fbo_ms);
     glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_ms);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER,
                               r->rb_color_ms);
-    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER,
-                              r->rb_depth_ms);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, r->rb_depth_ms);
     GLenum ms = glCheckFramebufferStatus(GL_FRAMEBUFFER);
     glGenRenderbuffers(1, &r->rb_resolved);
     glBindRenderbuffer(GL_RENDERBUFFER, r->rb_resolved);
@@ -192,8 +188,8 @@ static bool make_targets(MoleRenderer* r, MoleError* err)
 
 MoleRendererDef mole_renderer_default(void)
 {
-    MoleRendererDef d = {.width = 1280, .height = 720, .samples = 4, .font_path = NULL,
-                         .bold_font_path = NULL};
+    MoleRendererDef d = {
+        .width = 1280, .height = 720, .samples = 4, .font_path = NULL, .bold_font_path = NULL};
     return d;
 }
 
@@ -211,11 +207,11 @@ MoleRenderer* mole_renderer_create(const MoleRendererDef* def, MoleError* err)
     }
     r->w = def->width, r->h = def->height;
     r->readback = malloc((size_t)r->w * (size_t)r->h * 4);
-    r->atlas = r->readback ? atlas_create(def->font_path ? def->font_path : DEFAULT_FONT,
-                                          def->bold_font_path ? def->bold_font_path
-                                                              : DEFAULT_BOLD_FONT,
-                                          err)
-                           : NULL;
+    r->atlas =
+        r->readback
+            ? atlas_create(def->font_path ? def->font_path : DEFAULT_FONT,
+                           def->bold_font_path ? def->bold_font_path : DEFAULT_BOLD_FONT, err)
+            : NULL;
     if (!r->atlas) {
         if (!r->readback)
             mole_error(err, MOLE_ERR_IO, "out of memory for a %dx%d image", r->w, r->h);
@@ -347,8 +343,7 @@ static void view_projection(const MoleRenderCamera* c, int w, int h, float m[16]
             m[col * 4 + row] = (float)rows[row][col];
 }
 
-void mole_render_project(const MoleRenderCamera* c, int w, int h, const double p[3],
-                         double px[2])
+void mole_render_project(const MoleRenderCamera* c, int w, int h, const double p[3], double px[2])
 {
     double vw = c->view_width, vh = c->view_width * h / w;
     double ce = cos(c->elevation), se = sin(c->elevation);
@@ -368,8 +363,7 @@ static void vert2(FloatBuf* b, double x, double y, float u, float v, MoleRgba c)
     b->count += VERT2D_FLOATS;
 }
 
-static bool quad2(FloatBuf* b, const double x[4], const double y[4], const float uv[8],
-                  MoleRgba c)
+static bool quad2(FloatBuf* b, const double x[4], const double y[4], const float uv[8], MoleRgba c)
 {
     if (!floatbuf_reserve(b, 6 * VERT2D_FLOATS))
         return false;
@@ -431,8 +425,9 @@ static bool text2(MoleRenderer* r, FloatBuf* b, const MoleRenderText* t)
     if (!set)
         return true; /* atlas full: the text is skipped rather than the frame failed */
     double w = set_width(set, t->text);
-    double x = t->x - (t->anchor == MOLE_ANCHOR_CENTER ? 0.5 * w
-                       : t->anchor == MOLE_ANCHOR_RIGHT ? w : 0.0);
+    double x = t->x - (t->anchor == MOLE_ANCHOR_CENTER  ? 0.5 * w
+                       : t->anchor == MOLE_ANCHOR_RIGHT ? w
+                                                        : 0.0);
     /* glyphs on whole pixels: the atlas holds them at raster size */
     x = floor(x + 0.5);
     double base = floor(t->y + 0.5);
@@ -468,8 +463,7 @@ static void upload(GLuint vao, GLuint vbo, const FloatBuf* b)
 {
     glBindVertexArray(vao);
     glBindBuffer(GL_ARRAY_BUFFER, vbo);
-    glBufferData(GL_ARRAY_BUFFER, (GLsizeiptr)(b->count * sizeof(float)), b->data,
-                 GL_STREAM_DRAW);
+    glBufferData(GL_ARRAY_BUFFER, (GLsizeiptr)(b->count * sizeof(float)), b->data, GL_STREAM_DRAW);
 }
 
 static void draw_range(GLuint vao, size_t first_float, size_t end_float, int floats_per_vertex)
@@ -580,8 +574,7 @@ MoleStatus mole_render_frame(MoleRenderer* r, const MoleRenderFrame* f, uint8_t*
     glUniformMatrix4fv(r->u3_vp, 1, GL_FALSE, vp);
     double lx = -0.35, ly = 0.75, lz = 0.56, ln = sqrt(lx * lx + ly * ly + lz * lz);
     glUniform3f(r->u3_light, (float)(lx / ln), (float)(ly / ln), (float)(lz / ln));
-    glUniform3f(r->u3_view, 0.0f, (float)sin(f->camera.elevation),
-                (float)cos(f->camera.elevation));
+    glUniform3f(r->u3_view, 0.0f, (float)sin(f->camera.elevation), (float)cos(f->camera.elevation));
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LEQUAL);
     glDepthMask(GL_TRUE);

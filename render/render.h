@@ -47,7 +47,7 @@ typedef struct MoleRenderShape {
     double turns;        /* coil: number of turns, > 0 */
     unsigned flags;      /* MOLE_SHAPE_BACK_HALF or MOLE_SHAPE_FRONT_HALF, 0 = whole */
     MoleRgba color;
-    MoleRgba cut_color;  /* colour of the cut faces of a BACK_HALF shape; a = 0: darker color */
+    MoleRgba cut_color; /* colour of the cut faces of a BACK_HALF shape; a = 0: darker color */
 } MoleRenderShape;
 
 /* overlay items in pixels, origin at the top-left corner, y downwards; drawn in the order
@@ -72,12 +72,12 @@ typedef enum MoleTextAnchor {
 #define MOLE_TEXT_MAX 160
 
 typedef struct MoleRenderText {
-    double x, y;   /* px: the anchor point on the baseline */
-    double size;   /* px, the font's pixel size (em), 6..200 */
+    double x, y; /* px: the anchor point on the baseline */
+    double size; /* px, the font's pixel size (em), 6..200 */
     bool bold;
     MoleTextAnchor anchor;
     MoleRgba color;
-    MoleRgba box;  /* a padded box behind the text; a = 0 for none */
+    MoleRgba box;             /* a padded box behind the text; a = 0 for none */
     char text[MOLE_TEXT_MAX]; /* UTF-8; characters the font lacks show as '?' */
 } MoleRenderText;
 
@@ -129,7 +129,7 @@ void mole_renderer_destroy(MoleRenderer* r); /* NULL is a no-op */
 
 int mole_renderer_width(const MoleRenderer* r);
 int mole_renderer_height(const MoleRenderer* r);
-int mole_renderer_samples(const MoleRenderer* r);       /* MSAA samples actually used */
+int mole_renderer_samples(const MoleRenderer* r);         /* MSAA samples actually used */
 const char* mole_renderer_gl_info(const MoleRenderer* r); /* "4.5 (Core Profile) Mesa ..." */
 
 /* draws the frame into rgba (width * height * 4 bytes, the top row first, opaque) */
@@ -202,10 +202,10 @@ typedef struct MolePlotPanel {
     const char* title;
     const char* xlabel;
     const char* ylabel;
-    bool logx, logy;  /* log10 axes; non-positive values are left out */
-    bool zero_line;   /* a thin line at y = 0 */
+    bool logx, logy;       /* log10 axes; non-positive values are left out */
+    bool zero_line;        /* a thin line at y = 0 */
     MolePlotCorner legend; /* the corner inside the panel the legend sits in */
-    int legend_columns;  /* 0 = one column */
+    int legend_columns;    /* 0 = one column */
     int series_count;
     MolePlotSeries series[MOLE_PLOT_MAX_SERIES];
     int mark_count;

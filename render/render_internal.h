@@ -27,10 +27,10 @@ bool mesh_shape(FloatBuf* out, const MoleRenderShape* s);
 /* ---- glyph atlas (text.c) ---------------------------------------------------------------- */
 
 typedef struct Glyph {
-    unsigned code;      /* Unicode code point */
-    float advance;      /* px */
-    int left, top;      /* px, bitmap offset from the pen (top: above the baseline) */
-    int w, h;           /* px, bitmap size */
+    unsigned code;        /* Unicode code point */
+    float advance;        /* px */
+    int left, top;        /* px, bitmap offset from the pen (top: above the baseline) */
+    int w, h;             /* px, bitmap size */
     float u0, v0, u1, v1; /* atlas coordinates */
 } Glyph;
 

@@ -11,8 +11,8 @@
 
 struct Atlas {
     FT_Library lib;
-    FT_Face face[2]; /* regular, bold */
-    unsigned char* pixels; /* ATLAS_SIZE * ATLAS_SIZE */
+    FT_Face face[2];               /* regular, bold */
+    unsigned char* pixels;         /* ATLAS_SIZE * ATLAS_SIZE */
     int shelf_x, shelf_y, shelf_h; /* packing cursor */
     int dirty0, dirty1;            /* rows changed since the last upload, dirty1 exclusive */
     int set_count;
@@ -21,9 +21,9 @@ struct Atlas {
 
 /* the characters a label may use: printable ASCII, Latin-1, and the few symbols physics
  * text needs (minus sign, Greek, arrows, approximately, middle dot, dashes) */
-static const unsigned EXTRA_CODES[] = {0x0394, 0x03B1, 0x03BC, 0x03C4, 0x2013, 0x2014, 0x2026,
-                                       0x2190, 0x2192, 0x2212, 0x2248, 0x2264, 0x2265, 0x25B2,
-                                       0x25BC, 0x2022};
+static const unsigned EXTRA_CODES[] = {0x0394, 0x03B1, 0x03BC, 0x03C4, 0x2013, 0x2014,
+                                       0x2026, 0x2190, 0x2192, 0x2212, 0x2248, 0x2264,
+                                       0x2265, 0x25B2, 0x25BC, 0x2022};
 
 static int code_list(unsigned* out)
 {
@@ -55,7 +55,8 @@ Atlas* atlas_create(const char* regular, const char* bold, MoleError* err)
         if (FT_New_Face(a->lib, paths[i], 0, &a->face[i]) != 0) {
             mole_error(err, MOLE_ERR_IO,
                        "cannot read the font %s (install fonts-dejavu-core or pass another "
-                       "TrueType font)", paths[i]);
+                       "TrueType font)",
+                       paths[i]);
             atlas_destroy(a);
             return NULL;
         }
@@ -179,8 +180,11 @@ unsigned utf8_next(const char** s)
 {
     const unsigned char* p = (const unsigned char*)*s;
     unsigned c = p[0];
-    int extra = c < 0x80 ? 0 : (c & 0xE0) == 0xC0 ? 1 : (c & 0xF0) == 0xE0 ? 2
-                                                  : (c & 0xF8) == 0xF0 ? 3 : -1;
+    int extra = c < 0x80             ? 0
+                : (c & 0xE0) == 0xC0 ? 1
+                : (c & 0xF0) == 0xE0 ? 2
+                : (c & 0xF8) == 0xF0 ? 3
+                                     : -1;
     if (extra < 0) {
         *s += 1;
         return '?';

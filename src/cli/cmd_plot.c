@@ -37,8 +37,8 @@ static const char HELP[] =
 /* ---- CSV columns ----------------------------------------------------------------------- */
 
 typedef struct Columns {
-    int count;            /* columns wanted */
-    double* data[8];      /* [rows] each, NULL for an optional column the file lacks */
+    int count;       /* columns wanted */
+    double* data[8]; /* [rows] each, NULL for an optional column the file lacks */
     size_t rows;
 } Columns;
 
@@ -194,18 +194,18 @@ static MoleRgba col(float r, float g, float b)
 }
 
 /* the bodies' colours, the same as in the rendered frames */
-static const float BODY_RGB[3][3] = {{0.18f, 0.42f, 0.86f}, {0.92f, 0.30f, 0.08f},
-                                     {0.30f, 0.32f, 0.38f}};
+static const float BODY_RGB[3][3] = {
+    {0.18f, 0.42f, 0.86f}, {0.92f, 0.30f, 0.08f}, {0.30f, 0.32f, 0.38f}};
 
 /* ---- plot stroke ----------------------------------------------------------------------- */
 
 typedef struct StrokeRun {
     MoleStroke stroke;
     MoleTrajectory* traj;
-    double* t_ms;            /* [count] */
-    double* x_mm[3];         /* [count] */
-    double* v[3];            /* [count] */
-    size_t hammer_count;     /* samples of M1 to show (the paper's model drops it at impact) */
+    double* t_ms;        /* [count] */
+    double* x_mm[3];     /* [count] */
+    double* v[3];        /* [count] */
+    size_t hammer_count; /* samples of M1 to show (the paper's model drops it at impact) */
 } StrokeRun;
 
 static void stroke_run_free(StrokeRun* r)
@@ -301,8 +301,8 @@ static int plot_stroke(int argc, char** argv)
     char labels[2][3][64];
     MolePlotPanel panels[2];
     memset(panels, 0, sizeof panels);
-    const char* scene_name = strrchr(a.scenes[0], '/') ? strrchr(a.scenes[0], '/') + 1
-                                                       : a.scenes[0];
+    const char* scene_name =
+        strrchr(a.scenes[0], '/') ? strrchr(a.scenes[0], '/') + 1 : a.scenes[0];
     for (int pi = 0; pi < 2; pi++) {
         MolePlotPanel* P = &panels[pi];
         P->xlabel = "time t (ms)";
@@ -323,16 +323,15 @@ static int plot_stroke(int argc, char** argv)
         }
         if (have_ode) {
             for (int i = 0; i < 3; i++) {
-                MoleRgba c = col(BODY_RGB[i][0] * 0.6f, BODY_RGB[i][1] * 0.6f,
-                                 BODY_RGB[i][2] * 0.6f);
+                MoleRgba c =
+                    col(BODY_RGB[i][0] * 0.6f, BODY_RGB[i][1] * 0.6f, BODY_RGB[i][2] * 0.6f);
                 snprintf(labels[1][i], sizeof labels[1][i], "%s, ode", NAMES[i]);
                 size_t n = i == 1 ? ode.hammer_count : ode.traj->count;
                 add_series(P, ode.t_ms, pi == 0 ? ode.x_mm[i] : ode.v[i], n, MOLE_PLOT_DASHED, c,
                            1.4, pi == 0 ? labels[1][i] : NULL);
             }
         }
-        for (int e = 0; e < exact.stroke.event_count && P->mark_count < MOLE_PLOT_MAX_MARKS;
-             e++) {
+        for (int e = 0; e < exact.stroke.event_count && P->mark_count < MOLE_PLOT_MAX_MARKS; e++) {
             MolePlotMark* m = &P->marks[P->mark_count++];
             m->x = exact.stroke.events[e].t * 1e3;
             m->label = mole_event_name(exact.stroke.events[e].kind);
@@ -343,8 +342,8 @@ static int plot_stroke(int argc, char** argv)
     snprintf(title, sizeof title, "One stroke of %s: S = %.2f mm", scene_name,
              exact.stroke.displacement / MOLE_MM);
     snprintf(sub, sizeof sub,
-             "displacement (M0 %.3g, M1 %.3g, M2 %.3g kg; k0 %.3g, k1 %.3g N/mm; N %.3g N)",
-             p.M0, p.M1, p.M2, p.k0 / MOLE_N_PER_MM, p.k1 / MOLE_N_PER_MM, p.N);
+             "displacement (M0 %.3g, M1 %.3g, M2 %.3g kg; k0 %.3g, k1 %.3g N/mm; N %.3g N)", p.M0,
+             p.M1, p.M2, p.k0 / MOLE_N_PER_MM, p.k1 / MOLE_N_PER_MM, p.N);
     panels[0].title = sub;
     st = mole_plot_png(pa.out, pa.w, pa.h, title, panels, 2, &err);
     stroke_run_free(&exact);
@@ -398,11 +397,13 @@ static int plot_fig6(int argc, char** argv)
     add_series(&P, n, s, k, k > 400 ? MOLE_PLOT_LINE : MOLE_PLOT_LINE_POINTS,
                col(0.15f, 0.35f, 0.75f), 2.0, "S of a finished group");
     MoleError err = {{0}};
-    MoleStatus st = k == 0 ? mole_error(&err, MOLE_ERR_INVALID, "%s: no finished group with "
-                                                                "an S value", pa.in)
-                           : mole_plot_png(pa.out, pa.w, pa.h,
-                                           "S of every finished group, sorted (Figure 6)", &P, 1,
-                                           &err);
+    MoleStatus st =
+        k == 0 ? mole_error(&err, MOLE_ERR_INVALID,
+                            "%s: no finished group with "
+                            "an S value",
+                            pa.in)
+               : mole_plot_png(pa.out, pa.w, pa.h, "S of every finished group, sorted (Figure 6)",
+                               &P, 1, &err);
     free(s), free(n), columns_free(&c);
     return plot_done(st, &err, pa.out);
 }
@@ -454,8 +455,7 @@ static int plot_fig10(int argc, char** argv)
     P[0].xlabel = "regolith resistance N (N)";
     P[0].ylabel = "S (mm)";
     P[0].zero_line = true;
-    add_series(&P[0], col_x, col_s, k, MOLE_PLOT_LINE_POINTS, col(0.15f, 0.35f, 0.75f), 2.0,
-               "S");
+    add_series(&P[0], col_x, col_s, k, MOLE_PLOT_LINE_POINTS, col(0.15f, 0.35f, 0.75f), 2.0, "S");
     P[1].title = "(b) largest backward displacement before the impact";
     P[1].xlabel = "regolith resistance N (N)";
     P[1].ylabel = "backward (mm)";
@@ -463,10 +463,10 @@ static int plot_fig10(int argc, char** argv)
     add_series(&P[1], col_x, col_b, k, MOLE_PLOT_LINE_POINTS, col(0.80f, 0.30f, 0.10f), 2.0,
                "max backward");
     MoleError err = {{0}};
-    MoleStatus st = k == 0 ? mole_error(&err, MOLE_ERR_INVALID, "%s: no complete row", pa.in)
-                           : mole_plot_png(pa.out, pa.w, pa.h,
-                                           "Displacement against the resistance N (Figure 10)",
-                                           P, 2, &err);
+    MoleStatus st =
+        k == 0 ? mole_error(&err, MOLE_ERR_INVALID, "%s: no complete row", pa.in)
+               : mole_plot_png(pa.out, pa.w, pa.h,
+                               "Displacement against the resistance N (Figure 10)", P, 2, &err);
     free(r), free(col_x), free(col_s), free(col_b), columns_free(&c);
     return plot_done(st, &err, pa.out);
 }
@@ -527,9 +527,9 @@ static int plot_convergence(int argc, char** argv)
                    "second order (slope 2)");
     }
     MoleError err = {{0}};
-    MoleStatus st = k == 0 ? mole_error(&err, MOLE_ERR_INVALID, "%s: no row with dt > 0", pa.in)
-                           : mole_plot_png(pa.out, pa.w, pa.h, "Convergence of the ode engine",
-                                           &P, 1, &err);
+    MoleStatus st =
+        k == 0 ? mole_error(&err, MOLE_ERR_INVALID, "%s: no row with dt > 0", pa.in)
+               : mole_plot_png(pa.out, pa.w, pa.h, "Convergence of the ode engine", &P, 1, &err);
     free(r), free(dt), free(ds), free(di), columns_free(&c);
     return plot_done(st, &err, pa.out);
 }
@@ -553,6 +553,5 @@ int cmd_plot(int argc, char** argv)
         return plot_fig10(argc, argv);
     if (strcmp(argv[2], "convergence") == 0)
         return plot_convergence(argc, argv);
-    return cli_usage_error("plot: unknown figure '%s' (stroke, fig6, fig10, convergence)",
-                           argv[2]);
+    return cli_usage_error("plot: unknown figure '%s' (stroke, fig6, fig10, convergence)", argv[2]);
 }

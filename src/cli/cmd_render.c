@@ -54,12 +54,12 @@ static const char HELP[] =
 typedef struct View {
     MoleParams p;
     MoleGeometry g;
-    double centre[3];       /* m, layout centres of M0, M1, M2 at release */
+    double centre[3]; /* m, layout centres of M0, M1, M2 at release */
     MoleStroke stroke;
-    MoleTrajectory* traj;   /* owned */
-    double x_min, x_max;    /* m, world x the camera spans */
-    double x2_min, x2_max;  /* mm, housing extremes over the stroke (chart range) */
-    double y_lo, y_hi;      /* mm, chart range over all bodies */
+    MoleTrajectory* traj;  /* owned */
+    double x_min, x_max;   /* m, world x the camera spans */
+    double x2_min, x2_max; /* mm, housing extremes over the stroke (chart range) */
+    double y_lo, y_hi;     /* mm, chart range over all bodies */
     const char* scene;
 } View;
 
@@ -85,6 +85,28 @@ static void state_at(const MoleTrajectory* tr, double t, double x[3], double v[3
     for (int i = 0; i < 3; i++) {
         x[i] = tr->x[i][k] + w * (tr->x[i][k + 1] - tr->x[i][k]);
         v[i] = tr->v[i][k] + w * (tr->v[i][k + 1] - tr->v[i][k]);
+    }
+}
+
+/* the state at t, with the velocities not blended across an impact (they jump there):
+ * up to and at the impact the pre-impact sample's, after it the next sample's */
+static void view_state(const View* v, double t, double x[3], double vel[3])
+{
+    const MoleTrajectory* tr = v->traj;
+    state_at(tr, t, x, vel);
+    if (tr->count < 2)
+        return;
+    double u = t / tr->sample_dt;
+    size_t k = u <= 0 ? 0 : (size_t)u;
+    if (k + 1 >= tr->count)
+        return;
+    for (int e = 0; e < v->stroke.event_count; e++) {
+        double te = v->stroke.events[e].t;
+        if (v->stroke.events[e].kind != MOLE_EV_IMPACT || te <= tr->t[k] || te >= tr->t[k + 1])
+            continue;
+        size_t j = t <= te ? k : k + 1;
+        for (int i = 0; i < 3; i++)
+            vel[i] = tr->v[i][j];
     }
 }
 
@@ -160,7 +182,7 @@ typedef struct FrameBuild {
     MoleRenderText texts[MAX_TEXTS];
     MoleRenderFrame frame;
     int w, h;
-    double s; /* px per "design pixel": sizes are laid out for 720 rows and scaled */
+    double s;        /* px per "design pixel": sizes are laid out for 720 rows and scaled */
     double hammer_x; /* m, where the hammer's centre is drawn (frames.csv) */
     MoleRenderer* r; /* measures text for the labels' layout */
     int label_count;
@@ -200,8 +222,8 @@ static MoleRenderShape* add_shape(FrameBuild* b, MoleShapeKind kind, double x0, 
     return s;
 }
 
-static void add_box(FrameBuild* b, double x0, double y0, double z0, double x1, double y1,
-                    double z1, MoleRgba color)
+static void add_box(FrameBuild* b, double x0, double y0, double z0, double x1, double y1, double z1,
+                    MoleRgba color)
 {
     MoleRenderShape* s = add_shape(b, MOLE_SHAPE_BOX, x0, x1, 0, color);
     s->a[1] = y0, s->a[2] = z0, s->b[1] = y1, s->b[2] = z1;
@@ -326,9 +348,9 @@ static void label(FrameBuild* b, double wx, double wy, double row_y, const char*
     }
     add_line(b, px[0], px[1], px[0], above ? row_y + 4 * s : row_y - 15 * s, 1.3 * s,
              rgba(color.r * 0.7f, color.g * 0.7f, color.b * 0.7f, 0.8f));
-    MoleRenderText* t = add_text(b, px[0], row_y, size, true, MOLE_ANCHOR_CENTER,
-                                 rgba(color.r * 0.75f, color.g * 0.75f, color.b * 0.75f, 1),
-                                 "%s", text);
+    MoleRenderText* t =
+        add_text(b, px[0], row_y, size, true, MOLE_ANCHOR_CENTER,
+                 rgba(color.r * 0.75f, color.g * 0.75f, color.b * 0.75f, 1), "%s", text);
     t->box = rgba(1, 1, 1, 0.75f);
 }
 
@@ -343,7 +365,8 @@ static void chart(FrameBuild* b, const View* v, double t, double cx, double cy, 
     double pad = 0.08 * (hi - lo > 1 ? hi - lo : 1);
     lo -= pad, hi += pad;
     /* opaque: the renderer draws opaque rectangles without blending, which is cheaper */
-    add_rect(b, cx - 60 * s, cy - 28 * s, cw + 80 * s, ch + 58 * s, rgba(0.975f, 0.978f, 0.985f, 1));
+    add_rect(b, cx - 60 * s, cy - 28 * s, cw + 80 * s, ch + 58 * s,
+             rgba(0.975f, 0.978f, 0.985f, 1));
     MoleRgba axis = rgba(0.45f, 0.47f, 0.52f, 1);
     add_line(b, cx, cy + ch, cx + cw, cy + ch, 1.2 * s, axis);
     add_line(b, cx, cy, cx, cy + ch, 1.2 * s, axis);
@@ -405,17 +428,19 @@ static void chart(FrameBuild* b, const View* v, double t, double cx, double cy, 
     /* legend */
     const char* names[3] = {"suppressor x0", drops_hammer ? "hammer x1 (to impact)" : "hammer x1",
                             "housing x2"};
-    for (int i = 0; i < 3; i++) {
-        double lx = cx + cw - 500 * s + i * 170 * s, ly = cy - 14 * s;
+    double lx = cx + cw, ly = cy - 14 * s;
+    for (int i = 2; i >= 0; i--) {
+        lx -= mole_render_text_width(b->r, names[i], 12 * s, false) + 23 * s;
         add_line(b, lx, ly, lx + 18 * s, ly, 3 * s, cols[i]);
-        add_text(b, lx + 23 * s, ly + 4 * s, 12, false, MOLE_ANCHOR_LEFT, COL_TEXT, "%s",
-                 names[i]);
+        add_text(b, lx + 23 * s, ly + 4 * s, 12, false, MOLE_ANCHOR_LEFT, COL_TEXT, "%s", names[i]);
+        lx -= 22 * s;
     }
 }
 
-/* builds everything frame `t` shows; rate is the playback slow-down for the overlay */
-static void build_frame(FrameBuild* b, MoleRenderer* r, const View* v, double t, double rate,
-                        int w, int h)
+/* builds everything frame `t` shows; rate is the playback slow-down for the overlay (0 for
+ * a still); r measures text for the layout */
+static void build_frame(FrameBuild* b, MoleRenderer* r, const View* v, double t, double rate, int w,
+                        int h)
 {
     memset(&b->frame, 0, sizeof b->frame);
     b->r = r;
@@ -433,7 +458,7 @@ static void build_frame(FrameBuild* b, MoleRenderer* r, const View* v, double t,
 
     const MoleGeometry* g = &v->g;
     double x[3], vel[3];
-    state_at(v->traj, t, x, vel);
+    view_state(v, t, x, vel);
     double half = 0.5 * g->housing_length, R = g->housing_radius, ri = g->housing_inner_radius;
     double x2 = x[2];
     double house0 = -half + x2, house1 = half + x2;
@@ -443,8 +468,8 @@ static void build_frame(FrameBuild* b, MoleRenderer* r, const View* v, double t,
      * paper's model drops the hammer after the impact (eq. 5), so its coordinate may run on
      * through the suppressor; the picture keeps the hammer against the spring instead */
     double spring_free = g->force_spring_length + v->p.preload;
-    bool hammer_dropped = v->p.stop == MOLE_STOP_PAPER && v->stroke.impacts > 0 &&
-                          t > v->stroke.first_impact;
+    bool hammer_dropped =
+        v->p.stop == MOLE_STOP_PAPER && v->stroke.impacts > 0 && t > v->stroke.first_impact;
     double hammer_c = v->centre[1] + x[1];
     double hammer0_min = supp1 + 0.25 * g->force_spring_length;
     if (hammer_c - 0.5 * g->hammer_length < hammer0_min)
@@ -465,8 +490,8 @@ static void build_frame(FrameBuild* b, MoleRenderer* r, const View* v, double t,
     if (deepest > 1e-4) {
         add_box(b, face, R, -0.035, face + deepest, top, 0.0, COL_REGOLITH);
         add_box(b, face, ground, -0.035, face + deepest, -R, 0.0, COL_REGOLITH);
-        MoleRenderShape* bore = add_shape(b, MOLE_SHAPE_TUBE, face, face + deepest, R + 0.004,
-                                          COL_REGOLITH_CUT);
+        MoleRenderShape* bore =
+            add_shape(b, MOLE_SHAPE_TUBE, face, face + deepest, R + 0.004, COL_REGOLITH_CUT);
         bore->inner_radius = R, bore->flags = MOLE_SHAPE_BACK_HALF;
         bore->cut_color = COL_REGOLITH;
     }
@@ -490,8 +515,8 @@ static void build_frame(FrameBuild* b, MoleRenderer* r, const View* v, double t,
     double k1_end = mole_min(hammer0, supp1 + spring_free);
     MoleRenderShape* k1 = add_shape(b, MOLE_SHAPE_COIL, supp1, k1_end, 0.0120, COL_FORCE);
     k1->inner_radius = 0.0021, k1->turns = 6;
-    MoleRenderShape* glass = add_shape(b, MOLE_SHAPE_TUBE, house0, house1, R,
-                                       rgba(0.75f, 0.82f, 0.92f, 0.13f));
+    MoleRenderShape* glass =
+        add_shape(b, MOLE_SHAPE_TUBE, house0, house1, R, rgba(0.75f, 0.82f, 0.92f, 0.13f));
     glass->inner_radius = ri, glass->flags = MOLE_SHAPE_FRONT_HALF;
 
     /* millimetre scale fixed to the world below the bar: 0 at the housing's nose at
@@ -509,8 +534,11 @@ static void build_frame(FrameBuild* b, MoleRenderer* r, const View* v, double t,
         bool major = k % 5 == 0;
         add_line(b, px[0], ruler_y, px[0], ruler_y + (major ? 10 : 5) * s, 1.2 * s, COL_TEXT);
         if (major && k % 10 == 0)
-            add_text(b, px[0], ruler_y + 24 * s, 12, false, MOLE_ANCHOR_CENTER, COL_TEXT,
-                     "%s%ld", k > 0 ? "+" : k < 0 ? "\xe2\x88\x92" : "", labs(k) * 10);
+            add_text(b, px[0], ruler_y + 24 * s, 12, false, MOLE_ANCHOR_CENTER, COL_TEXT, "%s%ld",
+                     k > 0   ? "+"
+                     : k < 0 ? "\xe2\x88\x92"
+                             : "",
+                     labs(k) * 10);
     }
     add_text(b, py1[0] - 6 * s, ruler_y - 6 * s, 12, true, MOLE_ANCHOR_RIGHT, COL_TEXT, "mm");
     /* where the nose started, and where it is: the housing's displacement on the scale */
@@ -529,21 +557,17 @@ static void build_frame(FrameBuild* b, MoleRenderer* r, const View* v, double t,
     double row_dn = axis_px[1] + 30 * s;
     label(b, supp_c, g->suppressor_radius, row_up, "suppressor M0", COL_SUPPRESSOR);
     label(b, hammer_c, g->hammer_radius, row_up,
-          hammer_dropped ? "hammer M1 (out of the model)" : "hammer M1",
-          COL_HAMMER);
-    label(b, house1 - 0.5 * g->anvil_thickness, ri, row_up - 24 * s, "anvil",
-          COL_HOUSING_CUT);
+          hammer_dropped ? "hammer M1 (out of the model)" : "hammer M1", COL_HAMMER);
+    label(b, house1 - 0.5 * g->anvil_thickness, ri, row_up - 24 * s, "anvil", COL_HOUSING_CUT);
     label(b, house0 + 0.045, R, row_up, "housing M2 (cut open)", COL_HOUSING_CUT);
     label(b, 0.5 * (plug1 + supp0), -0.0115, row_dn, "brake spring k0", COL_BRAKE);
     label(b, 0.5 * (supp1 + k1_end), -0.012, row_dn, "force spring k1", COL_FORCE);
-    label(b, house0 + 0.5 * g->plug_thickness, -ri, row_dn, "rear plug",
-          COL_HOUSING_CUT);
+    label(b, house0 + 0.5 * g->plug_thickness, -ri, row_dn, "rear plug", COL_HOUSING_CUT);
     /* the block stands still: its name sits on it, at the far end the nose never reaches */
     double block_px[2];
     to_px(b, face, ground, block_px);
-    MoleRenderText* rt = add_text(b, w - 18 * s, block_px[1] - 12 * s, 15, true,
-                                  MOLE_ANCHOR_RIGHT, rgba(0.30f, 0.23f, 0.15f, 1),
-                                  "regolith block (resistance N)");
+    MoleRenderText* rt = add_text(b, w - 18 * s, block_px[1] - 12 * s, 15, true, MOLE_ANCHOR_RIGHT,
+                                  rgba(0.30f, 0.23f, 0.15f, 1), "regolith block (resistance N)");
     rt->box = rgba(1, 0.97f, 0.90f, 0.55f);
 
     /* the overlay: what, when, which phase, how far */
@@ -553,14 +577,14 @@ static void build_frame(FrameBuild* b, MoleRenderer* r, const View* v, double t,
     add_text(b, tx, 64 * s, 15, false, MOLE_ANCHOR_LEFT, COL_MUTED,
              "%s engine \xc2\xb7 M0 %.3g kg, M1 %.3g kg, M2 %.3g kg \xc2\xb7 k0 %.3g N/mm, "
              "k1 %.3g N/mm \xc2\xb7 N %.3g N",
-             mole_engine_name(v->stroke.engine), v->p.M0, v->p.M1, v->p.M2,
-             v->p.k0 / MOLE_N_PER_MM, v->p.k1 / MOLE_N_PER_MM, v->p.N);
+             mole_engine_name(v->stroke.engine), v->p.M0, v->p.M1, v->p.M2, v->p.k0 / MOLE_N_PER_MM,
+             v->p.k1 / MOLE_N_PER_MM, v->p.N);
     char name[64], line1[120], line2[120];
     phase_text(v, t, vel, name, sizeof name, line1, line2, sizeof line1);
     bool impact = strcmp(name, "IMPACT") == 0;
-    MoleRenderText* ph = add_text(b, tx, 104 * s, 22, true, MOLE_ANCHOR_LEFT,
-                                  impact ? rgba(1, 1, 1, 1) : rgba(0.10f, 0.25f, 0.55f, 1),
-                                  "%s", name);
+    MoleRenderText* ph =
+        add_text(b, tx, 104 * s, 22, true, MOLE_ANCHOR_LEFT,
+                 impact ? rgba(1, 1, 1, 1) : rgba(0.10f, 0.25f, 0.55f, 1), "%s", name);
     if (impact)
         ph->box = COL_HAMMER;
     add_text(b, tx, 130 * s, 16, false, MOLE_ANCHOR_LEFT, COL_TEXT, "%s", line1);
@@ -568,21 +592,23 @@ static void build_frame(FrameBuild* b, MoleRenderer* r, const View* v, double t,
     /* the readout, top right */
     double rx = w - 26 * s;
     add_text(b, rx, 38 * s, 24, true, MOLE_ANCHOR_RIGHT, COL_TEXT, "t = %.3f ms", t * 1e3);
-    if (rate > 1.0001)
+    if (rate <= 0)
+        add_text(b, rx, 64 * s, 15, false, MOLE_ANCHOR_RIGHT, COL_MUTED, "still frame");
+    else if (rate > 1.0001)
         add_text(b, rx, 64 * s, 15, false, MOLE_ANCHOR_RIGHT, COL_MUTED,
                  "playback %.0f\xc3\x97 slower than real time", rate);
     else
         add_text(b, rx, 64 * s, 15, false, MOLE_ANCHOR_RIGHT, COL_MUTED, "playback real time");
-    add_text(b, rx, 104 * s, 22, true, MOLE_ANCHOR_RIGHT, COL_TEXT,
-             "housing x2 = %+.2f mm", x2 / MOLE_MM);
-    add_text(b, rx, 130 * s, 16, false, MOLE_ANCHOR_RIGHT, COL_TEXT,
-             "housing v2 = %+.3f m/s", vel[2]);
+    add_text(b, rx, 104 * s, 22, true, MOLE_ANCHOR_RIGHT, COL_TEXT, "housing x2 = %+.2f mm",
+             x2 / MOLE_MM);
+    add_text(b, rx, 130 * s, 16, false, MOLE_ANCHOR_RIGHT, COL_TEXT, "housing v2 = %+.3f m/s",
+             vel[2]);
     if (hammer_dropped)
         add_text(b, rx, 152 * s, 16, false, MOLE_ANCHOR_RIGHT, COL_MUTED,
                  "hammer: left the model at the impact");
     else
-        add_text(b, rx, 152 * s, 16, false, MOLE_ANCHOR_RIGHT, COL_TEXT,
-                 "hammer v1 = %+.3f m/s", vel[1]);
+        add_text(b, rx, 152 * s, 16, false, MOLE_ANCHOR_RIGHT, COL_TEXT, "hammer v1 = %+.3f m/s",
+                 vel[1]);
 
     /* the live chart along the bottom */
     double cy = ruler_y + 62 * s;
@@ -685,8 +711,10 @@ static int schedule_times(Schedule* s, const View* v, const char* list, double t
             }
         if (isnan(t) && (!mole_parse_double(tok, &t) || t < 0 || t > t_max))
             return cli_usage_error("--times: '%s' is neither a time from 0 to t_max %g s nor "
-                                   "an event (release, impact, stop, ..., end)", tok, t_max);
-        if (!schedule_push(s, &cap, t, 1.0))
+                                   "an event (release, impact, stop, ..., end)",
+                                   tok, t_max);
+        /* rate 0: a still, not part of a playback */
+        if (!schedule_push(s, &cap, t, 0.0))
             return cli_usage_error("--times: out of memory");
     }
     if (s->count == 0)
@@ -708,10 +736,8 @@ typedef struct RenderArgs {
 static int parse_size(const char* text, int* w, int* h)
 {
     char extra;
-    if (sscanf(text, "%dx%d%c", w, h, &extra) != 2 || *w < 16 || *h < 16 || *w > 8192 ||
-        *h > 8192)
-        return cli_usage_error("--size must be WxH with each side 16 to 8192 px (got '%s')",
-                               text);
+    if (sscanf(text, "%dx%d%c", w, h, &extra) != 2 || *w < 16 || *h < 16 || *w > 8192 || *h > 8192)
+        return cli_usage_error("--size must be WxH with each side 16 to 8192 px (got '%s')", text);
     return 0;
 }
 
@@ -719,8 +745,7 @@ static int parse_number(const char* flag, const char* text, double lo, double hi
 {
     double v;
     if (!mole_parse_double(text, &v) || !(v >= lo) || !(v <= hi))
-        return cli_usage_error("%s must be a number from %g to %g (got '%s')", flag, lo, hi,
-                               text);
+        return cli_usage_error("%s must be a number from %g to %g (got '%s')", flag, lo, hi, text);
     *out = v;
     return 0;
 }
@@ -731,8 +756,8 @@ static int parse_render_args(int argc, char** argv, RenderArgs* a)
 {
     memset(a, 0, sizeof *a);
     a->w = 1280, a->h = 720, a->samples = 4;
-    a->play = (PlaybackArgs){.fps = 30, .slowmo = 20, .impact_slowmo = 100,
-                             .impact_window = 0.002, .hold = 1.0};
+    a->play = (PlaybackArgs){
+        .fps = 30, .slowmo = 20, .impact_slowmo = 100, .impact_window = 0.002, .hold = 1.0};
     char* rest[256];
     int n = 0;
     rest[n++] = argv[0], rest[n++] = argv[1];
@@ -849,8 +874,8 @@ int cmd_render(int argc, char** argv)
             st = mole_error(&err, MOLE_ERR_IO, "cannot write %s", path);
             goto done;
         }
-        fprintf(csv, "# molesim %s scene=%s engine=%s render %dx%d\n", MOLE_VERSION,
-                v.scene, mole_engine_name(v.stroke.engine), a.w, a.h);
+        fprintf(csv, "# molesim %s scene=%s engine=%s render %dx%d\n", MOLE_VERSION, v.scene,
+                mole_engine_name(v.stroke.engine), a.w, a.h);
         fprintf(csv, "frame,t_s,slowmo,x0_mm,x1_mm,x2_mm,hammer_drawn_mm,hammer_px,axis_py,"
                      "px_per_mm\n");
     }
@@ -886,10 +911,9 @@ int cmd_render(int argc, char** argv)
         if (st != MOLE_OK)
             goto done;
     }
-    fprintf(stderr, "molesim: %zu frames %dx%d (%d-sample MSAA) in %.2f s%s%s%s%s\n",
-            sched.count, a.w, a.h, mole_renderer_samples(r), mole_wall_seconds() - t0,
-            a.out ? ", PNG in " : "", a.out ? a.out : "", a.video ? ", video " : "",
-            a.video ? a.video : "");
+    fprintf(stderr, "molesim: %zu frames %dx%d (%d-sample MSAA) in %.2f s%s%s%s%s\n", sched.count,
+            a.w, a.h, mole_renderer_samples(r), mole_wall_seconds() - t0, a.out ? ", PNG in " : "",
+            a.out ? a.out : "", a.video ? ", video " : "", a.video ? a.video : "");
 done:
     if (video)
         mole_video_close(video, NULL);
@@ -906,7 +930,6 @@ done:
 }
 
 /* ---- bench ------------------------------------------------------------------------------- */
-
 
 static double cpu_seconds(void)
 {

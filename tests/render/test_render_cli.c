@@ -182,8 +182,8 @@ int main(void)
     CHECK(counted == 5);
 
     /* no ffmpeg: exit 2 and one line that says so, before any frame is drawn */
-    CHECK(run("PATH=/nonexistent '%s' render %s/paper.yaml --video %s/x.mp4 2>%s/err.txt",
-              molesim, scenes, g_dir, g_dir) == 2);
+    CHECK(run("PATH=/nonexistent '%s' render %s/paper.yaml --video %s/x.mp4 2>%s/err.txt", molesim,
+              scenes, g_dir, g_dir) == 2);
     snprintf(path, sizeof path, "%s/err.txt", g_dir);
     FILE* ef = fopen(path, "r");
     char line[512] = "";
@@ -196,8 +196,8 @@ int main(void)
     CHECK(run("'%s' render %s/paper.yaml 2>/dev/null", molesim, scenes) == 2);
     CHECK(run("'%s' render %s/paper.yaml --out %s/x --size 12x12 2>/dev/null", molesim, scenes,
               g_dir) == 2);
-    CHECK(run("'%s' render %s/paper.yaml --video %s/x.avi 2>/dev/null", molesim, scenes,
-              g_dir) == 2);
+    CHECK(run("'%s' render %s/paper.yaml --video %s/x.avi 2>/dev/null", molesim, scenes, g_dir) ==
+          2);
 
     /* plots: a PNG of the size asked, not one flat colour */
     int w, h;
@@ -212,8 +212,7 @@ int main(void)
     if (f) {
         fprintf(f, "# made by test_render_cli\nn,S_mm,finished\n");
         for (int i = 0; i < 300; i++)
-            fprintf(f, "%d,%.4f,%d\n", i + 1, -5.3 + 129.5 * (i / 299.0) * (i / 299.0),
-                    i % 7 != 0);
+            fprintf(f, "%d,%.4f,%d\n", i + 1, -5.3 + 129.5 * (i / 299.0) * (i / 299.0), i % 7 != 0);
         fprintf(f, "301,,0\n");
         fclose(f);
     }
