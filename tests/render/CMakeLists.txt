@@ -9,3 +9,10 @@ mole_test(test_render_cli render test_render_cli.c)
 target_link_libraries(test_render_cli PRIVATE mole_render)
 set_tests_properties(test_render_cli PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 90)
 add_dependencies(test_render_cli molesim)
+
+# asan builds: system libraries that keep memory until exit (lsan.supp says which and why);
+# the environment reaches the molesim processes the cli test starts
+foreach(t test_render_frame test_render_cli)
+  set_property(TEST ${t} APPEND PROPERTY ENVIRONMENT
+    "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")
+endforeach()
