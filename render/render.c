@@ -1,9 +1,10 @@
 /* render: the OSMesa context, the multisampled framebuffer, the shaders and the draw.
  *
  * Mesa's OSMesa (llvmpipe) gives an OpenGL 4.5 core context with up to 4x MSAA. The default
- * framebuffer of OSMesa is not multisampled, so the frame is drawn into a multisampled FBO,
- * resolved by a blit into a single-sampled FBO and read back with glReadPixels after
- * glFinish (rows come bottom-up and are flipped). GL entry points are the ones libOSMesa
+ * framebuffer of OSMesa is not multisampled, so the frame is drawn into a multisampled FBO
+ * and resolved by a blit into OSMesa's framebuffer, which is our memory; with OSMESA_Y_UP
+ * set to 0 its rows are top row first, so after glFinish the image is ready without
+ * glReadPixels (whose rows would come bottom-up) or a flip. GL entry points are the ones libOSMesa
  * exports (GL_GLEXT_PROTOTYPES); linking libGL as well would route them to a GLX dispatch
  * that silently does nothing. */
 #define GL_GLEXT_PROTOTYPES 1
@@ -23,17 +24,15 @@
 
 struct MoleRenderer {
     OSMesaContext ctx;
-    unsigned char dummy[16 * 16 * 4]; /* OSMesa's own framebuffer, unused: we draw to FBOs */
     int w, h, samples;
     GLuint fbo_ms, rb_color_ms, rb_depth_ms; /* multisampled target */
-    GLuint fbo_resolved, rb_resolved;        /* single-sampled, read back */
     GLuint prog3d, prog2d;
     GLint u3_vp, u3_light, u3_view, u2_size, u2_atlas;
     GLuint vao3d, vbo3d, vao2d, vbo2d;
     GLuint atlas_tex;
     Atlas* atlas;
     FloatBuf opaque, translucent, overlay, overlay_solid; /* vertices, reused across frames */
-    uint8_t* readback;                                    /* w * h * 4, bottom-up from GL */
+    uint8_t* image; /* w * h * 4, OSMesa's framebuffer: the resolved frame, top row first */
     char info[256];
 };
 
@@ -135,6 +134,15 @@ static GLuint link(const char* vs, const char* fs, MoleError* err)
     return p;
 }
 
+/* binds the context to its framebuffer, our image, with the top row first in memory */
+static bool make_current(MoleRenderer* r)
+{
+    if (!OSMesaMakeCurrent(r->ctx, r->image, GL_UNSIGNED_BYTE, r->w, r->h))
+        return false;
+    OSMesaPixelStore(OSMESA_Y_UP, 0);
+    return true;
+}
+
 /* a VAO over one dynamic VBO with float attributes of the given sizes */
 static void make_vao(GLuint* vao, GLuint* vbo, const int* sizes, int count)
 {
@@ -169,18 +177,10 @@ static bool make_targets(MoleRenderer* r, MoleError* err)
                               r->rb_color_ms);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, r->rb_depth_ms);
     GLenum ms = glCheckFramebufferStatus(GL_FRAMEBUFFER);
-    glGenRenderbuffers(1, &r->rb_resolved);
-    glBindRenderbuffer(GL_RENDERBUFFER, r->rb_resolved);
-    glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, r->w, r->h);
-    glGenFramebuffers(1, &r->fbo_resolved);
-    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_resolved);
-    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER,
-                              r->rb_resolved);
-    GLenum rs = glCheckFramebufferStatus(GL_FRAMEBUFFER);
-    if (ms != GL_FRAMEBUFFER_COMPLETE || rs != GL_FRAMEBUFFER_COMPLETE) {
+    if (ms != GL_FRAMEBUFFER_COMPLETE) {
         mole_error(err, MOLE_ERR_UNSUPPORTED,
-                   "OpenGL framebuffer %dx%d with %d samples is incomplete (0x%x, 0x%x)", r->w,
-                   r->h, r->samples, ms, rs);
+                   "OpenGL framebuffer %dx%d with %d samples is incomplete (0x%x)", r->w, r->h,
+                   r->samples, ms);
         return false;
     }
     return true;
@@ -206,14 +206,13 @@ MoleRenderer* mole_renderer_create(const MoleRendererDef* def, MoleError* err)
         return NULL;
     }
     r->w = def->width, r->h = def->height;
-    r->readback = malloc((size_t)r->w * (size_t)r->h * 4);
+    r->image = malloc((size_t)r->w * (size_t)r->h * 4);
     r->atlas =
-        r->readback
-            ? atlas_create(def->font_path ? def->font_path : DEFAULT_FONT,
-                           def->bold_font_path ? def->bold_font_path : DEFAULT_BOLD_FONT, err)
-            : NULL;
+        r->image ? atlas_create(def->font_path ? def->font_path : DEFAULT_FONT,
+                                def->bold_font_path ? def->bold_font_path : DEFAULT_BOLD_FONT, err)
+                 : NULL;
     if (!r->atlas) {
-        if (!r->readback)
+        if (!r->image)
             mole_error(err, MOLE_ERR_IO, "out of memory for a %dx%d image", r->w, r->h);
         mole_renderer_destroy(r);
         return NULL;
@@ -231,7 +230,7 @@ MoleRenderer* mole_renderer_create(const MoleRendererDef* def, MoleError* err)
                            3,
                            0};
     r->ctx = OSMesaCreateContextAttribs(attribs, NULL);
-    if (!r->ctx || !OSMesaMakeCurrent(r->ctx, r->dummy, GL_UNSIGNED_BYTE, 16, 16)) {
+    if (!r->ctx || !make_current(r)) {
         mole_error(err, MOLE_ERR_UNSUPPORTED,
                    "OSMesa gives no OpenGL 3.3 core context (install libosmesa6, Mesa >= 20)");
         mole_renderer_destroy(r);
@@ -286,20 +285,19 @@ void mole_renderer_destroy(MoleRenderer* r)
         return;
     if (r->ctx) {
         /* GL objects go with the context; make it current so deletion reaches it */
-        OSMesaMakeCurrent(r->ctx, r->dummy, GL_UNSIGNED_BYTE, 16, 16);
+        make_current(r);
         glDeleteTextures(1, &r->atlas_tex);
         glDeleteBuffers(1, &r->vbo3d), glDeleteBuffers(1, &r->vbo2d);
         glDeleteVertexArrays(1, &r->vao3d), glDeleteVertexArrays(1, &r->vao2d);
         glDeleteProgram(r->prog3d), glDeleteProgram(r->prog2d);
-        glDeleteFramebuffers(1, &r->fbo_ms), glDeleteFramebuffers(1, &r->fbo_resolved);
+        glDeleteFramebuffers(1, &r->fbo_ms);
         glDeleteRenderbuffers(1, &r->rb_color_ms), glDeleteRenderbuffers(1, &r->rb_depth_ms);
-        glDeleteRenderbuffers(1, &r->rb_resolved);
         OSMesaDestroyContext(r->ctx);
     }
     atlas_destroy(r->atlas);
     floatbuf_free(&r->opaque), floatbuf_free(&r->translucent), floatbuf_free(&r->overlay);
     floatbuf_free(&r->overlay_solid);
-    free(r->readback);
+    free(r->image);
     free(r);
 }
 
@@ -492,7 +490,7 @@ MoleStatus mole_render_frame(MoleRenderer* r, const MoleRenderFrame* f, uint8_t*
     if (!(f->camera.view_width > 0))
         return mole_error(err, MOLE_ERR_INVALID, "camera view width must be positive (got %g)",
                           f->camera.view_width);
-    OSMesaMakeCurrent(r->ctx, r->dummy, GL_UNSIGNED_BYTE, 16, 16);
+    make_current(r);
 
     /* tessellate: opaque and translucent shapes apart, the overlay in drawing order */
     r->opaque.count = r->translucent.count = r->overlay.count = 0;
@@ -593,19 +591,15 @@ MoleStatus mole_render_frame(MoleRenderer* r, const MoleRenderFrame* f, uint8_t*
     glEnable(GL_BLEND);
     draw_range(r->vao2d, end_solid, all2d->count, VERT2D_FLOATS);
 
-    /* resolve the samples, wait for llvmpipe, read back and flip to top-row-first */
+    /* resolve the samples straight into OSMesa's framebuffer, which is our memory laid out
+     * top row first (OSMESA_Y_UP 0): no glReadPixels, no flip; glFinish waits for llvmpipe */
     glBindFramebuffer(GL_READ_FRAMEBUFFER, r->fbo_ms);
-    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, r->fbo_resolved);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
     glBlitFramebuffer(0, 0, r->w, r->h, 0, 0, r->w, r->h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, r->fbo_resolved);
-    glPixelStorei(GL_PACK_ALIGNMENT, 1);
     glFinish();
-    glReadPixels(0, 0, r->w, r->h, GL_RGBA, GL_UNSIGNED_BYTE, r->readback);
     GLenum e = glGetError();
     if (e != GL_NO_ERROR)
         return mole_error(err, MOLE_ERR_IO, "OpenGL error 0x%x while drawing the frame", e);
-    size_t row = (size_t)r->w * 4;
-    for (int y = 0; y < r->h; y++)
-        memcpy(rgba + (size_t)y * row, r->readback + (size_t)(r->h - 1 - y) * row, row);
+    memcpy(rgba, r->image, (size_t)r->w * (size_t)r->h * 4);
     return MOLE_OK;
 }
