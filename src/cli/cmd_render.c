@@ -294,9 +294,28 @@ static void phase_text(const View* v, double t, const double vel[3], char* name,
     bool recoil = vel[2] < -1e-6;
     line2[0] = '\0';
     if (t >= s->t_end) {
-        snprintf(name, nsize, "stopped");
-        snprintf(line1, lsize, "Friction has stopped the housing.");
-        snprintf(line2, lsize, "This stroke moved it %+.2f mm.", s->displacement / MOLE_MM);
+        double S = s->displacement / MOLE_MM;
+        switch (s->end) {
+        case MOLE_END_TMAX:
+            snprintf(name, nsize, "time limit");
+            snprintf(line1, lsize, "t_max was reached before everything came to rest;");
+            snprintf(line2, lsize, "the housing is at %+.2f mm.", S);
+            break;
+        case MOLE_END_STOPPED_EARLY:
+            snprintf(name, nsize, "stopped early");
+            snprintf(line1, lsize, "The housing stopped before the hammer reached the anvil");
+            snprintf(line2, lsize, "(an unfinished stroke), at %+.2f mm.", S);
+            break;
+        case MOLE_END_REST:
+            snprintf(name, nsize, "at rest");
+            snprintf(line1, lsize, "Every body has come to rest.");
+            snprintf(line2, lsize, "This stroke moved the housing %+.2f mm.", S);
+            break;
+        default:
+            snprintf(name, nsize, "stopped");
+            snprintf(line1, lsize, "Friction has stopped the housing.");
+            snprintf(line2, lsize, "This stroke moved it %+.2f mm.", S);
+        }
     } else if (s->impacts > 0 && t >= s->first_impact) {
         /* the banner stays 1 ms, a few frames of the slowed window */
         if (t - s->first_impact < 1e-3) {
@@ -381,17 +400,26 @@ static void chart(FrameBuild* b, const View* v, double t, double cx, double cy, 
     add_text(b, cx + cw, cy + ch + 18 * s, 12, false, MOLE_ANCHOR_RIGHT, COL_MUTED, "%.1f ms",
              t_end * 1e3);
     add_text(b, cx, cy + ch + 18 * s, 12, false, MOLE_ANCHOR_LEFT, COL_MUTED, "0");
-    /* events as vertical ticks with their names, alternating heights so they do not collide */
+    /* events as vertical ticks; their names on two alternating rows, each left out where
+     * it would run into the previous name of its row (a full stroke has many events) */
+    double row_end[2] = {cx + 12 * s, cx}; /* the "0" of the time axis is on the first row */
     int shown = 0;
-    for (int i = 0; i < v->stroke.event_count && shown < 8; i++) {
+    for (int i = 0; i < v->stroke.event_count && i < 64; i++) {
         const MoleEvent* e = &v->stroke.events[i];
         if (e->t > t_end)
             continue;
         double ex = cx + cw * e->t / t_end;
         add_line(b, ex, cy, ex, cy + ch, 1.0 * s, rgba(0.5f, 0.5f, 0.55f, 0.55f));
         const char* name = mole_event_name(e->kind);
-        add_text(b, ex + 3 * s, cy + ch + (shown % 2 ? 32 : 18) * s - 0 * s, 11, false,
-                 MOLE_ANCHOR_LEFT, COL_MUTED, "%s", name);
+        double tw = mole_render_text_width(b->r, name, 11 * s, false);
+        int row = shown % 2;
+        if (ex + 3 * s < row_end[row] + 6 * s)
+            row = 1 - row;
+        if (ex + 3 * s < row_end[row] + 6 * s || ex + tw > cx + cw - 60 * s)
+            continue; /* no room, or into the "t_end ms" label */
+        add_text(b, ex + 3 * s, cy + ch + (row ? 32 : 18) * s, 11, false, MOLE_ANCHOR_LEFT,
+                 COL_MUTED, "%s", name);
+        row_end[row] = ex + 3 * s + tw;
         shown++;
     }
     /* the traces, decimated to about one point per 2 px */
