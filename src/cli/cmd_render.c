@@ -548,7 +548,7 @@ static void build_frame(FrameBuild* b, MoleRenderer* r, const View* v, double t,
     glass->inner_radius = ri, glass->flags = MOLE_SHAPE_FRONT_HALF;
 
     /* millimetre scale fixed to the world below the bar: 0 at the housing's nose at
-     * release, ticks every 10 mm, numbers every 50 mm */
+     * release, ticks every 10 mm, longer ones with numbers every 50 mm */
     double py0[2], py1[2];
     to_px(b, 0, ground, py0);
     double ruler_y = py0[1] + 52 * s;
@@ -561,7 +561,7 @@ static void build_frame(FrameBuild* b, MoleRenderer* r, const View* v, double t,
         to_px(b, half + k * 0.01, 0, px);
         bool major = k % 5 == 0;
         add_line(b, px[0], ruler_y, px[0], ruler_y + (major ? 10 : 5) * s, 1.2 * s, COL_TEXT);
-        if (major && k % 10 == 0)
+        if (major)
             add_text(b, px[0], ruler_y + 24 * s, 12, false, MOLE_ANCHOR_CENTER, COL_TEXT, "%s%ld",
                      k > 0   ? "+"
                      : k < 0 ? "\xe2\x88\x92"

@@ -10,8 +10,6 @@
 #include "harness.h"
 #include "render.h"
 
-static char g_dir[256];
-
 /* runs a shell command, returns its exit code (-1 if it did not exit) */
 static int run(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
 static int run(const char* fmt, ...)
@@ -112,20 +110,21 @@ int main(void)
         return 77;
     }
     mole_renderer_destroy(probe);
-    snprintf(g_dir, sizeof g_dir, "/tmp/molesim-test-render-XXXXXX");
-    CHECK(mkdtemp(g_dir) != NULL);
+    char dir[256];
+    snprintf(dir, sizeof dir, "/tmp/molesim-test-render-XXXXXX");
+    CHECK(mkdtemp(dir) != NULL);
 
     /* two stills before the impact: the hammer's colour moves with x1, at the scale
      * frames.csv states; and one after, where the housing carries it forward */
     CHECK(run("'%s' render %s/paper.yaml --size 640x360 --out %s/still --times 0,0.016,0.08",
-              molesim, scenes, g_dir) == 0);
+              molesim, scenes, dir) == 0);
     char path[512];
-    snprintf(path, sizeof path, "%s/still/frames.csv", g_dir);
+    snprintf(path, sizeof path, "%s/still/frames.csv", dir);
     FrameRow rows[3];
     CHECK(read_frames(path, rows, 3) == 3);
     double c[3];
     for (int i = 0; i < 3; i++) {
-        snprintf(path, sizeof path, "%s/still/frame_%05d.png", g_dir, i);
+        snprintf(path, sizeof path, "%s/still/frame_%05d.png", dir, i);
         int n;
         c[i] = hammer_centroid(path, rows[i].axis_py, &n);
         printf("frame %d: t %.3f s x1 %.3f mm drawn at %.2f px, colour centroid %.2f px (%d px)\n",
@@ -144,8 +143,8 @@ int main(void)
     /* a video: ffprobe counts as many frames as the playback plan (frames.csv) holds */
     CHECK(run("'%s' render %s/paper.yaml --size 320x180 --fps 12 --slowmo 10 --hold 0.5 "
               "--out %s/vid --video %s/v.mp4",
-              molesim, scenes, g_dir, g_dir) == 0);
-    snprintf(path, sizeof path, "%s/vid/frames.csv", g_dir);
+              molesim, scenes, dir, dir) == 0);
+    snprintf(path, sizeof path, "%s/vid/frames.csv", dir);
     FrameRow many[4000];
     int planned = read_frames(path, many, 4000);
     /* 0.116 s at 10x slower and 12 fps is 14 frames; the 4 ms around the impact at 100x
@@ -156,7 +155,7 @@ int main(void)
     snprintf(cmd, sizeof cmd,
              "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
              "stream=nb_read_frames,width,height -of csv=p=0 %s/v.mp4",
-             g_dir);
+             dir);
     FILE* pp = popen(cmd, "r");
     int vw = 0, vh = 0, counted = 0;
     CHECK(pp && fscanf(pp, "%d,%d,%d", &vw, &vh, &counted) == 3);
@@ -169,11 +168,11 @@ int main(void)
     /* a GIF of a few stills, and the count again */
     CHECK(run("'%s' render %s/paper.yaml --size 160x90 --times 0,0.01,0.02,0.03,0.04 "
               "--video %s/v.gif",
-              molesim, scenes, g_dir) == 0);
+              molesim, scenes, dir) == 0);
     snprintf(cmd, sizeof cmd,
              "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
              "stream=nb_read_frames -of csv=p=0 %s/v.gif",
-             g_dir);
+             dir);
     pp = popen(cmd, "r");
     counted = 0;
     CHECK(pp && fscanf(pp, "%d", &counted) == 1);
@@ -183,8 +182,8 @@ int main(void)
 
     /* no ffmpeg: exit 2 and one line that says so, before any frame is drawn */
     CHECK(run("PATH=/nonexistent '%s' render %s/paper.yaml --video %s/x.mp4 2>%s/err.txt", molesim,
-              scenes, g_dir, g_dir) == 2);
-    snprintf(path, sizeof path, "%s/err.txt", g_dir);
+              scenes, dir, dir) == 2);
+    snprintf(path, sizeof path, "%s/err.txt", dir);
     FILE* ef = fopen(path, "r");
     char line[512] = "";
     CHECK(ef && fgets(line, sizeof line, ef));
@@ -195,18 +194,17 @@ int main(void)
     /* and usage errors are exit 2 */
     CHECK(run("'%s' render %s/paper.yaml 2>/dev/null", molesim, scenes) == 2);
     CHECK(run("'%s' render %s/paper.yaml --out %s/x --size 12x12 2>/dev/null", molesim, scenes,
-              g_dir) == 2);
-    CHECK(run("'%s' render %s/paper.yaml --video %s/x.avi 2>/dev/null", molesim, scenes, g_dir) ==
-          2);
+              dir) == 2);
+    CHECK(run("'%s' render %s/paper.yaml --video %s/x.avi 2>/dev/null", molesim, scenes, dir) == 2);
 
     /* plots: a PNG of the size asked, not one flat colour */
     int w, h;
     CHECK(run("'%s' plot stroke %s/point-a.yaml --out %s/stroke.png --size 800x600 2>/dev/null",
-              molesim, scenes, g_dir) == 0);
-    snprintf(path, sizeof path, "%s/stroke.png", g_dir);
+              molesim, scenes, dir) == 0);
+    snprintf(path, sizeof path, "%s/stroke.png", dir);
     CHECK(png_size(path, &w, &h) == 1 && w == 800 && h == 600);
 
-    snprintf(path, sizeof path, "%s/fig6.csv", g_dir);
+    snprintf(path, sizeof path, "%s/fig6.csv", dir);
     FILE* f = fopen(path, "w");
     CHECK(f != NULL);
     if (f) {
@@ -217,11 +215,11 @@ int main(void)
         fclose(f);
     }
     CHECK(run("'%s' plot fig6 --in %s/fig6.csv --out %s/fig6.png --size 640x400 2>/dev/null",
-              molesim, g_dir, g_dir) == 0);
-    snprintf(path, sizeof path, "%s/fig6.png", g_dir);
+              molesim, dir, dir) == 0);
+    snprintf(path, sizeof path, "%s/fig6.png", dir);
     CHECK(png_size(path, &w, &h) == 1 && w == 640 && h == 400);
 
-    snprintf(path, sizeof path, "%s/fig10.csv", g_dir);
+    snprintf(path, sizeof path, "%s/fig10.csv", dir);
     f = fopen(path, "w");
     if (f) {
         fprintf(f, "N_N,S_mm,max_backward_mm\n");
@@ -231,11 +229,11 @@ int main(void)
         fclose(f);
     }
     CHECK(run("'%s' plot fig10 --in %s/fig10.csv --out %s/fig10.png --size 640x480 2>/dev/null",
-              molesim, g_dir, g_dir) == 0);
-    snprintf(path, sizeof path, "%s/fig10.png", g_dir);
+              molesim, dir, dir) == 0);
+    snprintf(path, sizeof path, "%s/fig10.png", dir);
     CHECK(png_size(path, &w, &h) == 1 && w == 640 && h == 480);
 
-    snprintf(path, sizeof path, "%s/conv.csv", g_dir);
+    snprintf(path, sizeof path, "%s/conv.csv", dir);
     f = fopen(path, "w");
     if (f) {
         fprintf(f, "dt_s,abs_dS_mm,abs_dt_impact_s\n");
@@ -247,13 +245,13 @@ int main(void)
     }
     CHECK(run("'%s' plot convergence --in %s/conv.csv --out %s/conv.png --size 640x400 "
               "2>/dev/null",
-              molesim, g_dir, g_dir) == 0);
-    snprintf(path, sizeof path, "%s/conv.png", g_dir);
+              molesim, dir, dir) == 0);
+    snprintf(path, sizeof path, "%s/conv.png", dir);
     CHECK(png_size(path, &w, &h) == 1 && w == 640 && h == 400);
     /* a CSV without the columns is a usage error naming the column */
-    CHECK(run("'%s' plot fig10 --in %s/conv.csv --out %s/bad.png 2>%s/err.txt", molesim, g_dir,
-              g_dir, g_dir) == 2);
-    snprintf(path, sizeof path, "%s/err.txt", g_dir);
+    CHECK(run("'%s' plot fig10 --in %s/conv.csv --out %s/bad.png 2>%s/err.txt", molesim, dir, dir,
+              dir) == 2);
+    snprintf(path, sizeof path, "%s/err.txt", dir);
     ef = fopen(path, "r");
     line[0] = '\0';
     CHECK(ef && fgets(line, sizeof line, ef));
@@ -263,8 +261,8 @@ int main(void)
 
     int failures = mole_test_failures;
     if (failures == 0)
-        run("rm -rf '%s'", g_dir);
+        run("rm -rf '%s'", dir);
     else
-        fprintf(stderr, "kept %s for inspection\n", g_dir);
+        fprintf(stderr, "kept %s for inspection\n", dir);
     return mole_test_exit();
 }
