@@ -151,6 +151,17 @@ MoleVideo* mole_video_open(const char* path, int w, int h, double fps, MoleError
         mole_error(err, MOLE_ERR_INVALID, "video %dx%d at %g fps is not possible", w, h, fps);
         return NULL;
     }
+    /* a path that cannot be written is found now, not by ffmpeg after every frame is drawn
+     * ("a" leaves an existing file as it is; a file made only for the probe is removed) */
+    bool existed = access(path, F_OK) == 0;
+    FILE* probe = fopen(path, "ab");
+    if (!probe) {
+        mole_error(err, MOLE_ERR_IO, "cannot write %s: %s", path, strerror(errno));
+        return NULL;
+    }
+    fclose(probe);
+    if (!existed)
+        remove(path);
     char exe[4096];
     if (!mole_ffmpeg_path(exe, sizeof exe)) {
         mole_error(err, MOLE_ERR_UNSUPPORTED,

@@ -909,9 +909,7 @@ int cmd_render(int argc, char** argv)
     }
     /* the video first: a missing ffmpeg is reported before any rendering work */
     if (a.video && !(video = mole_video_open(a.video, a.w, a.h, a.play.fps, &err))) {
-        st = MOLE_ERR_INVALID;
-        if (strstr(err.msg, "ffmpeg not found"))
-            st = MOLE_ERR_UNSUPPORTED;
+        st = MOLE_ERR_INVALID; /* every reason is exit code 2: bad path, name or no ffmpeg */
         goto done;
     }
     if (!(r = mole_renderer_create(&def, &err))) {

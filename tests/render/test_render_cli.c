@@ -191,6 +191,15 @@ int main(void)
     CHECK(ef && fgetc(ef) == EOF);
     if (ef)
         fclose(ef);
+    /* an output that cannot be written is found before rendering, exit 2 */
+    CHECK(run("'%s' render %s/paper.yaml --video /nonexistent/dir/x.mp4 2>%s/err.txt", molesim,
+              scenes, dir) == 2);
+    ef = fopen(path, "r");
+    line[0] = '\0';
+    CHECK(ef && fgets(line, sizeof line, ef));
+    CHECK_CONTAINS(line, "cannot write /nonexistent/dir/x.mp4");
+    if (ef)
+        fclose(ef);
     /* and usage errors are exit 2 */
     CHECK(run("'%s' render %s/paper.yaml 2>/dev/null", molesim, scenes) == 2);
     CHECK(run("'%s' render %s/paper.yaml --out %s/x --size 12x12 2>/dev/null", molesim, scenes,
