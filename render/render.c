@@ -36,7 +36,7 @@ struct MoleRenderer {
     char info[256];
 };
 
-static const char* VS3D =
+static const char VS3D[] =
     "#version 330 core\n"
     "layout(location = 0) in vec3 a_pos;\n"
     "layout(location = 1) in vec3 a_nrm;\n"
@@ -48,7 +48,7 @@ static const char* VS3D =
 
 /* two-sided Blinn-Phong with a hemisphere ambient: the normal is turned towards the viewer
  * so the inside of a cut-away tube is lit like its outside, whatever the winding */
-static const char* FS3D =
+static const char FS3D[] =
     "#version 330 core\n"
     "in vec3 v_nrm;\n"
     "in vec4 v_col;\n"
@@ -66,7 +66,7 @@ static const char* FS3D =
     "  o_col = vec4(min(c, vec3(1.0)), v_col.a);\n"
     "}\n";
 
-static const char* VS2D =
+static const char VS2D[] =
     "#version 330 core\n"
     "layout(location = 0) in vec2 a_pos;\n"
     "layout(location = 1) in vec2 a_uv;\n"
@@ -81,15 +81,15 @@ static const char* VS2D =
     "}\n";
 
 /* uv < 0 marks solid quads, so rectangles, lines and glyphs share one draw in order */
-static const char* FS2D = "#version 330 core\n"
-                          "in vec2 v_uv;\n"
-                          "in vec4 v_col;\n"
-                          "uniform sampler2D u_atlas;\n"
-                          "out vec4 o_col;\n"
-                          "void main() {\n"
-                          "  float cover = v_uv.x < 0.0 ? 1.0 : texture(u_atlas, v_uv).r;\n"
-                          "  o_col = vec4(v_col.rgb, v_col.a * cover);\n"
-                          "}\n";
+static const char FS2D[] = "#version 330 core\n"
+                           "in vec2 v_uv;\n"
+                           "in vec4 v_col;\n"
+                           "uniform sampler2D u_atlas;\n"
+                           "out vec4 o_col;\n"
+                           "void main() {\n"
+                           "  float cover = v_uv.x < 0.0 ? 1.0 : texture(u_atlas, v_uv).r;\n"
+                           "  o_col = vec4(v_col.rgb, v_col.a * cover);\n"
+                           "}\n";
 
 static GLuint compile(GLenum kind, const char* src, MoleError* err)
 {

@@ -297,7 +297,7 @@ static int plot_stroke(int argc, char** argv)
         stroke_run_free(&exact);
         return cli_fail(st, &err);
     }
-    static const char* NAMES[3] = {"suppressor M0", "hammer M1", "housing M2"};
+    static const char* const NAMES[3] = {"suppressor M0", "hammer M1", "housing M2"};
     char labels[2][3][64];
     MolePlotPanel panels[2];
     memset(panels, 0, sizeof panels);
