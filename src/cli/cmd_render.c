@@ -694,20 +694,32 @@ static double rate_at(const View* v, const PlaybackArgs* pa, double t)
     return rate;
 }
 
-/* frames evenly spaced in playback time: each advances the stroke by 1 / (fps rate) */
+/* frames evenly spaced in playback time: each advances the stroke by 1 / (fps rate). In an
+ * impact's slowed window the frames sit on a lattice through the impact instant, so the
+ * strike is always on a frame and the spacing stays even up to it and after it */
 static bool schedule_playback(Schedule* s, const View* v, const PlaybackArgs* pa)
 {
     size_t cap = 0;
     double t_end = v->stroke.t_end;
+    bool slowed = pa->impact_slowmo > pa->slowmo && pa->impact_window > 0;
+    double dtw = slowed ? 1.0 / (pa->fps * pa->impact_slowmo) : 0.0;
     for (double t = 0.0; t < t_end;) {
         double rate = rate_at(v, pa, t);
         if (!schedule_push(s, &cap, t, rate))
             return false;
         double next = t + 1.0 / (pa->fps * rate);
-        /* land on the impact instant itself, so the strike is always on a frame */
         for (int i = 0; i < v->stroke.event_count; i++) {
-            double te = v->stroke.events[i].t;
-            if (v->stroke.events[i].kind == MOLE_EV_IMPACT && te > t + 1e-12 && te < next)
+            if (v->stroke.events[i].kind != MOLE_EV_IMPACT)
+                continue;
+            double te = v->stroke.events[i].t, ws = te - pa->impact_window;
+            /* entering the window: the first lattice point te - k dtw at or after its start */
+            if (slowed && t < ws && next > ws) {
+                double first = te - floor((te - ws) / dtw) * dtw;
+                if (first > t && first < next)
+                    next = first;
+            }
+            /* never step over the impact itself; snap rounding onto it */
+            if (te > t && (te < next || fabs(next - te) < 1e-9 * (1.0 + te)))
                 next = te;
         }
         t = next;
