@@ -61,12 +61,35 @@ static void pad_range(double* lo, double* hi, bool log_axis, bool tight)
     }
 }
 
+/* the corner whose quarter-sized box holds the fewest data points (the legend's place) */
+static MolePlotCorner emptiest_corner(const MolePlotPanel* p, double** bx, double** by,
+                                      const int* counts, double xmin, double xmax, double ymin,
+                                      double ymax)
+{
+    long in[4] = {0, 0, 0, 0}; /* top right, bottom right, top left, bottom left */
+    double xw = 0.45 * (xmax - xmin), yh = 0.40 * (ymax - ymin);
+    for (int k = 0; k < p->series_count; k++)
+        for (int i = 0; i < counts[k]; i++) {
+            double x = bx[k][i], y = by[k][i];
+            bool right = x > xmax - xw, left = x < xmin + xw;
+            bool top = y > ymax - yh, bottom = y < ymin + yh;
+            in[0] += right && top, in[1] += right && bottom;
+            in[2] += left && top, in[3] += left && bottom;
+        }
+    int best = 0;
+    for (int c = 1; c < 4; c++)
+        if (in[c] < in[best])
+            best = c;
+    return (MolePlotCorner)(MOLE_CORNER_TOP_RIGHT + best);
+}
+
 static void draw_panel(const MolePlotPanel* p, double vy0, double vy1, double** bx, double** by)
 {
     /* data ranges over every series (and the marks on x) */
     double xmin = INFINITY, xmax = -INFINITY, ymin = INFINITY, ymax = -INFINITY;
+    int counts[MOLE_PLOT_MAX_SERIES] = {0};
     for (int k = 0; k < p->series_count; k++) {
-        int n = transform(p, &p->series[k], bx[k], by[k]);
+        int n = counts[k] = transform(p, &p->series[k], bx[k], by[k]);
         for (int i = 0; i < n; i++) {
             xmin = fmin(xmin, bx[k][i]), xmax = fmax(xmax, bx[k][i]);
             ymin = fmin(ymin, by[k][i]), ymax = fmax(ymax, by[k][i]);
@@ -165,13 +188,19 @@ static void draw_panel(const MolePlotPanel* p, double vy0, double vy1, double** 
     plwidth(1.0);
     if (nleg > 0) {
         PLFLT lw, lh;
+        MolePlotCorner corner = p->legend;
+        if (corner == MOLE_CORNER_AUTO) {
+            for (int k = 0; k < p->series_count; k++)
+                counts[k] = transform(p, &p->series[k], bx[k], by[k]);
+            corner = emptiest_corner(p, bx, by, counts, xmin, xmax, ymin, ymax);
+        }
         plscol0a(COL_BG, 255, 255, 255, 0.85);
         pllegend(&lw, &lh, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
                  PL_POSITION_INSIDE |
-                     (p->legend == MOLE_CORNER_TOP_LEFT || p->legend == MOLE_CORNER_BOTTOM_LEFT
+                     (corner == MOLE_CORNER_TOP_LEFT || corner == MOLE_CORNER_BOTTOM_LEFT
                           ? PL_POSITION_LEFT
                           : PL_POSITION_RIGHT) |
-                     (p->legend == MOLE_CORNER_BOTTOM_RIGHT || p->legend == MOLE_CORNER_BOTTOM_LEFT
+                     (corner == MOLE_CORNER_BOTTOM_RIGHT || corner == MOLE_CORNER_BOTTOM_LEFT
                           ? PL_POSITION_BOTTOM
                           : PL_POSITION_TOP),
                  0.01, 0.02, 0.05, COL_BG, COL_GRID, 1, 0, p->legend_columns, nleg, opt, 0.6,

@@ -172,7 +172,8 @@ typedef enum MolePlotStyle {
 } MolePlotStyle;
 
 typedef enum MolePlotCorner {
-    MOLE_CORNER_TOP_RIGHT = 0,
+    MOLE_CORNER_AUTO = 0, /* the corner the data leaves emptiest */
+    MOLE_CORNER_TOP_RIGHT,
     MOLE_CORNER_BOTTOM_RIGHT,
     MOLE_CORNER_TOP_LEFT,
     MOLE_CORNER_BOTTOM_LEFT,
@@ -204,7 +205,7 @@ typedef struct MolePlotPanel {
     const char* ylabel;
     bool logx, logy;       /* log10 axes; non-positive values are left out */
     bool zero_line;        /* a thin line at y = 0 */
-    MolePlotCorner legend; /* the corner inside the panel the legend sits in */
+    MolePlotCorner legend; /* the corner inside the panel the legend sits in (0 = auto) */
     int legend_columns;    /* 0 = one column */
     int series_count;
     MolePlotSeries series[MOLE_PLOT_MAX_SERIES];

@@ -310,7 +310,6 @@ static int plot_stroke(int argc, char** argv)
         P->title = pi == 0 ? "displacement of the three bodies" : "velocity of the three bodies";
         P->zero_line = true;
         P->legend_columns = have_ode ? 2 : 1;
-        P->legend = MOLE_CORNER_BOTTOM_RIGHT; /* the quiet corner of x(t) */
         for (int i = 0; i < 3; i++) {
             MoleRgba c = col(BODY_RGB[i][0], BODY_RGB[i][1], BODY_RGB[i][2]);
             size_t n = i == 1 ? exact.hammer_count : exact.traj->count;
@@ -510,7 +509,6 @@ static int plot_convergence(int argc, char** argv)
     P.xlabel = "step dt (s)";
     P.ylabel = "error";
     P.logx = P.logy = true;
-    P.legend = MOLE_CORNER_BOTTOM_RIGHT;
     add_series(&P, dt, ds, k, MOLE_PLOT_LINE_POINTS, col(0.15f, 0.35f, 0.75f), 2.0,
                "|S_ode - S_exact| (mm)");
     if (c.data[2])
