@@ -61,6 +61,10 @@ int cmd_bench(int argc, char** argv);
 /* ODE engine hooks (cmd_ode.c): the convergence table of `compare` (dt, dt/2, ...: |dS| and
  * the first-impact time against the exact stroke, observed order) and the bench section */
 void cli_compare_convergence(FILE* out, const MoleParams* p, const MoleStroke* exact, bool json);
+/* the same ladder as a CSV (dt_s,abs_dS_mm,abs_dt_impact_s,steps) for `plot convergence`,
+ * written atomically */
+MoleStatus cli_convergence_csv(const char* path, const char* scene, const MoleParams* p,
+                               const MoleStroke* exact, MoleError* err);
 void cli_bench_ode(FILE* out);
 
 /* sweeps (cmd_sweep.c) */

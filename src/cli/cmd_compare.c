@@ -8,13 +8,16 @@
 
 static const char HELP[] =
     "usage: molesim compare [SCENE...] [--set KEY=VALUE]... [--dt SECONDS] [--json]\n"
+    "                       [--convergence-csv FILE]\n"
     "       molesim compare --paper [--markdown]\n"
     "\n"
     "Runs every engine this build has (analytic, rk45, rk45 at MATLAB ode45's default\n"
     "tolerances rtol 1e-3 atol 1e-6, and ode when built) on each scene and prints their\n"
     "results side by side with the differences against analytic, the exact solution; with\n"
     "the ODE engine also its convergence as the step shrinks. Without a scene, or with\n"
-    "--paper, prints every published number of the paper's Tables 3-5 beside molesim's.\n";
+    "--paper, prints every published number of the paper's Tables 3-5 beside molesim's.\n"
+    "--convergence-csv FILE writes the ode convergence ladder of the (single) scene for\n"
+    "`molesim plot convergence --in FILE`.\n";
 
 typedef struct EngineRun {
     const char* label;
@@ -33,7 +36,8 @@ static void print_delta(FILE* out, double v, double ref, const char* fmt)
         fprintf(out, "%12s", "-");
 }
 
-static int compare_scene(const CliRunArgs* a, const char* scene, bool first, bool many)
+static int compare_scene(const CliRunArgs* a, const char* scene, bool first, bool many,
+                         const char* conv_csv)
 {
     MoleParams p;
     int rc = cli_load_params(a, scene, &p);
@@ -55,6 +59,14 @@ static int compare_scene(const CliRunArgs* a, const char* scene, bool first, boo
     if (runs[0].st != MOLE_OK)
         return cli_fail(runs[0].st, &runs[0].err);
     const MoleStroke* ref = &runs[0].s;
+    if (conv_csv) {
+        MoleError err = {{0}};
+        MoleStatus st = nrun == 4 ? cli_convergence_csv(conv_csv, scene, &p, ref, &err)
+                                  : mole_error(&err, MOLE_ERR_UNSUPPORTED,
+                                               "--convergence-csv needs the ode engine");
+        if (st != MOLE_OK)
+            return cli_fail(st, &err);
+    }
     if (a->json) {
         printf("%s{\"scene\": ", many ? (first ? "" : ", ") : "");
         mole_json_string(stdout, scene);
@@ -119,6 +131,7 @@ static int compare_scene(const CliRunArgs* a, const char* scene, bool first, boo
 int cmd_compare(int argc, char** argv)
 {
     bool paper = false, markdown = false;
+    const char* conv_csv = NULL;
     int kept = 2;
     for (int i = 2; i < argc; i++) {
         if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
@@ -130,6 +143,8 @@ int cmd_compare(int argc, char** argv)
             paper = true;
         else if (strcmp(argv[i], "--markdown") == 0)
             markdown = true;
+        else if (strcmp(argv[i], "--convergence-csv") == 0 && i + 1 < argc)
+            conv_csv = argv[++i];
         else
             argv[kept++] = argv[i];
     }
@@ -143,10 +158,12 @@ int cmd_compare(int argc, char** argv)
         return cli_paper_table(stdout, markdown);
     }
     bool many = a.scene_count > 1;
+    if (conv_csv && many)
+        return cli_usage_error("--convergence-csv takes a single scene");
     if (a.json && many)
         printf("{\"scenes\": [");
     for (int i = 0; i < a.scene_count; i++)
-        if ((rc = compare_scene(&a, a.scenes[i], i == 0, many)))
+        if ((rc = compare_scene(&a, a.scenes[i], i == 0, many, conv_csv)))
             return rc;
     if (a.json)
         printf("%s\n", many ? "]}" : "");

@@ -39,11 +39,11 @@ static void print_num(FILE* out, double v, int w, int digits, char conv)
         fprintf(out, " %*.*f", w, digits, v);
 }
 
-void cli_compare_convergence(FILE* out, const MoleParams* p, const MoleStroke* exact, bool json)
+/* the ode stroke at dt, dt/2, dt/4, dt/8 against the exact one */
+static void convergence_ladder(const MoleParams* p, const MoleStroke* exact,
+                               ConvRow row[CONV_LEVELS])
 {
-    ConvRow row[CONV_LEVELS];
-    bool have_exact = exact && exact->end != MOLE_END_NONE;
-    for (int k = 0; have_exact && k < CONV_LEVELS; k++) {
+    for (int k = 0; k < CONV_LEVELS; k++) {
         ConvRow* r = &row[k];
         memset(r, 0, sizeof *r);
         r->dt = MOLE_ODE_DEFAULT_DT / (double)(1 << k);
@@ -54,6 +54,35 @@ void cli_compare_convergence(FILE* out, const MoleParams* p, const MoleStroke* e
         r->dimpact = fabs(s.first_impact - exact->first_impact);
         r->steps = s.steps;
     }
+}
+
+MoleStatus cli_convergence_csv(const char* path, const char* scene, const MoleParams* p,
+                               const MoleStroke* exact, MoleError* err)
+{
+    ConvRow row[CONV_LEVELS];
+    convergence_ladder(p, exact, row);
+    MoleAtomicFile af;
+    MoleStatus st = mole_atomic_open(&af, path, err);
+    if (st != MOLE_OK)
+        return st;
+    fprintf(af.f, "# molesim %s convergence scene=%s engine=ode reference=analytic\n",
+            MOLE_VERSION, scene);
+    fputs("dt_s,abs_dS_mm,abs_dt_impact_s,steps\n", af.f);
+    for (int k = 0; k < CONV_LEVELS; k++) {
+        if (row[k].st != MOLE_OK)
+            continue; /* a failed level has no error to plot; compare prints why */
+        fprintf(af.f, "%.9g,%.9g,%.9g,%ld\n", row[k].dt, row[k].dS / MOLE_MM, row[k].dimpact,
+                row[k].steps);
+    }
+    return mole_atomic_commit(&af, err);
+}
+
+void cli_compare_convergence(FILE* out, const MoleParams* p, const MoleStroke* exact, bool json)
+{
+    ConvRow row[CONV_LEVELS];
+    bool have_exact = exact && exact->end != MOLE_END_NONE;
+    if (have_exact)
+        convergence_ladder(p, exact, row);
     if (json) {
         fprintf(out, "\"convergence\": [");
         for (int k = 0; have_exact && k < CONV_LEVELS; k++) {

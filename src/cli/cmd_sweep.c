@@ -857,6 +857,74 @@ static MoleStatus report_fig10(FILE* r, const char* dir, int jobs, MoleError* er
     return MOLE_OK;
 }
 
+/* runs `molesim plot ARGS...` into DIR/png and embeds it in the report; a plot that cannot
+ * be drawn is said in the report, not fatal */
+static void report_plot(FILE* r, const char* dir, const char* png, const char* caption,
+                        const char* const* args, int nargs)
+{
+    char out[4096];
+    snprintf(out, sizeof out, "%s/%s", dir, png);
+    char* argv[16] = {"molesim", "plot"};
+    int argc = 2;
+    for (int i = 0; i < nargs && argc < 13; i++)
+        argv[argc++] = (char*)args[i];
+    argv[argc++] = "--out";
+    argv[argc++] = out;
+    argv[argc] = NULL;
+    if (cmd_plot(argc, argv) == CLI_EXIT_OK)
+        fprintf(r, "![%s](%s)\n\n_%s_ (`molesim plot %s ...`)\n\n", caption, png, caption,
+                args[0]);
+    else
+        fprintf(r, "_%s: the plot could not be drawn (see stderr)._\n\n", caption);
+}
+
+/* section 5: the paper's Figures 6, 7-9 and 10 and the ode engine's convergence */
+static void report_plots(FILE* r, const char* dir)
+{
+    fputs("## 5. Plots\n\n", r);
+    char csv[4096], scene[4096], conv[4096];
+    snprintf(csv, sizeof csv, "%s/fig6.csv", dir);
+    const char* fig6[] = {"fig6", "--in", csv};
+    report_plot(r, dir, "fig6.png", "Figure 6: S of every finished group of the paper grid, "
+                "sorted", fig6, 3);
+    char csv10[4096];
+    snprintf(csv10, sizeof csv10, "%s/fig10.csv", dir);
+    const char* fig10[] = {"fig10", "--in", csv10};
+    report_plot(r, dir, "fig10.png", "Figure 10: S and the largest backward displacement "
+                "against N at the Table 3 maximum", fig10, 3);
+    static const char* const points[3][2] = {
+        {"point-a", "Figure 7: point A, x(t) and v(t) of the three bodies"},
+        {"point-b", "Figure 8: point B"},
+        {"point-c", "Figure 9: point C"}};
+    for (int i = 0; i < 3; i++) {
+        char png[64];
+        snprintf(scene, sizeof scene, "%s/%s.yaml", cli_scenes_dir(), points[i][0]);
+        snprintf(png, sizeof png, "%s.png", points[i][0]);
+        const char* args[] = {"stroke", scene};
+        report_plot(r, dir, png, points[i][1], args, 2);
+    }
+    /* the ode engine's convergence on the Table 3 minimum (the maximum is at round-off
+     * already at the default step) */
+    if (!cli_engine_fn(MOLE_ENGINE_ODE))
+        return;
+    snprintf(scene, sizeof scene, "%s/table3-min.yaml", cli_scenes_dir());
+    snprintf(conv, sizeof conv, "%s/convergence.csv", dir);
+    CliRunArgs a;
+    memset(&a, 0, sizeof a);
+    MoleParams p;
+    MoleStroke exact;
+    MoleError err = {{0}};
+    if (cli_load_params(&a, scene, &p) != 0 ||
+        cli_run_engine(MOLE_ENGINE_ANALYTIC, &p, &a, NULL, &exact, &err) != MOLE_OK ||
+        cli_convergence_csv(conv, scene, &p, &exact, &err) != MOLE_OK) {
+        fprintf(r, "_The convergence data could not be computed: %s._\n\n", err.msg);
+        return;
+    }
+    const char* args[] = {"convergence", "--in", conv};
+    report_plot(r, dir, "convergence.png", "The ode engine against the exact stroke as dt "
+                "shrinks (Table 3 minimum)", args, 3);
+}
+
 int cmd_reproduce(int argc, char** argv)
 {
     if (wants_help(argc, argv)) {
@@ -908,18 +976,15 @@ int cmd_reproduce(int argc, char** argv)
     if (st == MOLE_OK)
         st = report_fig10(r, dir, (int)jobs, &err);
     if (st == MOLE_OK) {
-        fprintf(r,
-                "## 5. Plots\n\n<!-- PLOTS: embedded here by the plotting work: "
-                "`molesim plot fig6 --in %s/fig6.csv` and `molesim plot fig10 --in "
-                "%s/fig10.csv` -->\n\n_Plots of Figure 6 and Figure 10 will appear here._\n\n"
-                "---\nAll of the above in %.2f s.\n",
-                dir, dir, mole_wall_seconds() - t0);
+        report_plots(r, dir);
+        fprintf(r, "---\nAll of the above in %.2f s.\n", mole_wall_seconds() - t0);
         st = mole_atomic_commit(&af, &err);
     } else {
         mole_atomic_abort(&af);
     }
     if (st != MOLE_OK)
         return cli_fail(st, &err);
-    printf("report    %s (grid.csv, fig6.csv, fig10.csv beside it)\n", path);
+    printf("report    %s (grid.csv, fig6.csv, fig10.csv, convergence.csv and the plots "
+           "beside it)\n", path);
     return rc ? rc : CLI_EXIT_OK;
 }
