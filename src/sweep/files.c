@@ -1,5 +1,5 @@
 /* sweep: files made of sweep files: shards merged into one run's file, Figure 6's sorted rows */
-#include "sweep.h"
+#include "sweep_internal.h"
 
 #include <errno.h>
 #include <math.h>
@@ -9,23 +9,6 @@
 #include "io/io.h"
 
 #define LINE_MAX_BYTES 4096
-
-/* the value of ` name=` in a header line into out (up to the next space) */
-static bool token(const char* line, const char* name, char* out, size_t size)
-{
-    char pat[32];
-    snprintf(pat, sizeof pat, " %s=", name);
-    const char* p = strstr(line, pat);
-    if (!p)
-        return false;
-    p += strlen(pat);
-    size_t n = strcspn(p, " \r\n");
-    if (n >= size)
-        return false;
-    memcpy(out, p, n);
-    out[n] = '\0';
-    return true;
-}
 
 typedef struct Shard {
     const char* path;
@@ -43,10 +26,11 @@ static MoleStatus open_shard(Shard* s, MoleError* err)
         return mole_error(err, MOLE_ERR_IO, "%s: cannot read: %s", s->path, strerror(errno));
     char cols[LINE_MAX_BYTES], sh[64], rows[64], groups[32];
     if (!fgets(s->header, sizeof s->header, s->f) || strncmp(s->header, "# molesim ", 10) != 0 ||
-        !token(s->header, "id", s->id, sizeof s->id))
+        !sweep_header_token(s->header, "id", s->id, sizeof s->id))
         return mole_error(err, MOLE_ERR_INVALID, "%s: not a molesim sweep file", s->path);
-    if (!token(s->header, "shard", sh, sizeof sh) || !token(s->header, "rows", rows, sizeof rows) ||
-        !token(s->header, "groups", groups, sizeof groups) ||
+    if (!sweep_header_token(s->header, "shard", sh, sizeof sh) ||
+        !sweep_header_token(s->header, "rows", rows, sizeof rows) ||
+        !sweep_header_token(s->header, "groups", groups, sizeof groups) ||
         sscanf(sh, "%d/%d", &s->index, &s->count) != 2 ||
         sscanf(rows, "%ld:%ld", &s->lo, &s->hi) != 2 || !mole_parse_long(groups, &s->groups))
         return mole_error(err, MOLE_ERR_INVALID,

@@ -412,7 +412,7 @@ static void header_line(const MoleGrid* g, const MoleSweepOptions* opt, uint64_t
 }
 
 /* the value of ` name=` in a header line (up to the next space) into out */
-static bool header_token(const char* line, const char* name, char* out, size_t size)
+bool sweep_header_token(const char* line, const char* name, char* out, size_t size)
 {
     char pat[32];
     snprintf(pat, sizeof pat, " %s=", name);
@@ -490,13 +490,13 @@ static FileCheck check_header(FILE* f, const char* header)
 {
     char line[4096], col[1024], a[64], b[64];
     if (!fgets(line, sizeof line, f) || strncmp(line, "# molesim ", 10) != 0 ||
-        !header_token(line, "id", a, sizeof a))
+        !sweep_header_token(line, "id", a, sizeof a))
         return FILE_FOREIGN;
-    if (!header_token(header, "id", b, sizeof b) || strcmp(a, b) != 0)
+    if (!sweep_header_token(header, "id", b, sizeof b) || strcmp(a, b) != 0)
         return FILE_OTHER;
     /* a shard's place is part of what it computes */
-    bool sa = header_token(line, "shard", a, sizeof a),
-         sb = header_token(header, "shard", b, sizeof b);
+    bool sa = sweep_header_token(line, "shard", a, sizeof a),
+         sb = sweep_header_token(header, "shard", b, sizeof b);
     if (sa != sb || (sa && strcmp(a, b) != 0))
         return FILE_OTHER;
     if (!fgets(col, sizeof col, f) ||
@@ -508,7 +508,7 @@ static FileCheck check_header(FILE* f, const char* header)
 static MoleStatus refuse(MoleError* err, const char* path, FileCheck c, const char* header)
 {
     char id[64] = "?";
-    header_token(header, "id", id, sizeof id);
+    sweep_header_token(header, "id", id, sizeof id);
     if (c == FILE_FOREIGN)
         return mole_error(err, MOLE_ERR_INVALID,
                           "%s exists and is not a molesim sweep file; "

@@ -47,6 +47,10 @@ void sweep_compute_chunk(const SweepCtx* ctx, RowCache* cache, long c, char* buf
 /* folds a chunk's statistics into the summary, in grid order (earliest wins ties) */
 void sweep_fold(MoleSweepSummary* sum, const ChunkHead* h);
 
+/* the value of ` name=` in a header line (up to the next space) into out; false if absent
+ * or longer than size */
+bool sweep_header_token(const char* line, const char* name, char* out, size_t size);
+
 /* where rows go in the writing process: the sink writes payloads, folds statistics and draws
  * progress */
 typedef struct SweepSink {
