@@ -96,7 +96,7 @@ static void rk45_against_exact(void)
     }
     /* grazing groups of the paper grid: the housing's velocity after the impact comes close
      * to zero, so the paper's end rule is fragile there (ode45 at its default tolerances
-     * gets S wrong by 4-21 mm in these: README) */
+     * gets S wrong by 2.5-21 mm in these: README) */
     const double graze[][5] = {
         {0.1, 0.5, 0.5, 8.5, 9.5}, {0.1, 0.5, 0.5, 3.5, 9.5}, {0.1, 0.5, 0.5, 4.5, 0.5},
         {0.1, 0.5, 0.5, 2.5, 1.5}, {0.1, 0.5, 0.3, 8.5, 7.5}, {0.1, 0.5, 0.5, 7.5, 2.5},
