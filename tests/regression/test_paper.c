@@ -95,8 +95,8 @@ static void rk45_against_exact(void)
         agree(&p);
     }
     /* grazing groups of the paper grid: the housing's velocity after the impact comes close
-     * to zero, so the paper's end rule is fragile there (ode45 at its default tolerances
-     * gets S wrong by 2.5-21 mm in these: README) */
+     * to zero, so the paper's end rule is fragile there: rk45 at ode45's default tolerances
+     * gets S wrong by 2.5-21 mm in the last five, and at rtol 1e-5 by 7.7 mm in the first */
     const double graze[][5] = {
         {0.1, 0.5, 0.5, 8.5, 9.5}, {0.1, 0.5, 0.5, 3.5, 9.5}, {0.1, 0.5, 0.5, 4.5, 0.5},
         {0.1, 0.5, 0.5, 2.5, 1.5}, {0.1, 0.5, 0.3, 8.5, 7.5}, {0.1, 0.5, 0.5, 7.5, 2.5},
