@@ -928,8 +928,17 @@ int cmd_render(int argc, char** argv)
         st = MOLE_ERR_UNSUPPORTED;
         goto done;
     }
-    double t0 = mole_wall_seconds();
+    double t0 = mole_wall_seconds(), t_shown = t0;
+    bool progress = isatty(STDERR_FILENO);
     for (size_t i = 0; i < sched.count; i++) {
+        /* progress on a terminal only, a few times a second */
+        double now = mole_wall_seconds();
+        if (progress && i > 0 && now - t_shown > 0.25) {
+            double rate = (double)i / (now - t0);
+            fprintf(stderr, "\rrender: %zu/%zu frames, %.1f frames/s, %.0f s left   ", i,
+                    sched.count, rate, (double)(sched.count - i) / rate);
+            t_shown = now;
+        }
         build_frame(b, r, &v, sched.t[i], sched.rate[i], a.w, a.h);
         if ((st = mole_render_frame(r, &b->frame, img, &err)) != MOLE_OK)
             goto done;
@@ -949,6 +958,8 @@ int cmd_render(int argc, char** argv)
         if (st != MOLE_OK)
             goto done;
     }
+    if (progress)
+        fputs("\r\033[K", stderr); /* clear the progress line */
     fprintf(stderr, "molesim: %zu frames %dx%d (%d-sample MSAA) in %.2f s%s%s%s%s\n", sched.count,
             a.w, a.h, mole_renderer_samples(r), mole_wall_seconds() - t0, a.out ? ", PNG in " : "",
             a.out ? a.out : "", a.video ? ", video " : "", a.video ? a.video : "");
