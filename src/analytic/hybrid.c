@@ -131,8 +131,12 @@ MoleStatus mole_hybrid_run(const MoleParams* p, SegmentSolver solve, void* ctx,
         r.dir = 0;
     }
     double max_backward = 0.0, vmax = 0.0;
-    for (int iter = 0; out->end == MOLE_END_NONE; iter++) {
-        if (iter > 10000)
+    /* the paper's rule changes regime a handful of times; the bound only stops a logic error
+     * from looping (speed extrema beyond a segment's list restart it and are not counted:
+     * each restart moves on by MAX_EXTREMA extrema) */
+    int changes = 0;
+    while (out->end == MOLE_END_NONE) {
+        if (changes > 10000)
             return mole_error(err, MOLE_ERR_DIVERGED, "more than 10000 regime changes by t = %g s",
                               t);
         Dynamics d;
@@ -157,6 +161,7 @@ MoleStatus mole_hybrid_run(const MoleParams* p, SegmentSolver solve, void* ctx,
             out->end = MOLE_END_TMAX;
             break;
         }
+        changes += slot[seg.fired] != SLOT_VMAX;
         switch (slot[seg.fired]) {
         case SLOT_RELEASE:
             mole_stroke_add_event(out, t, MOLE_EV_RELEASE);

@@ -46,7 +46,7 @@ static void convergence_ladder(const MoleParams* p, const MoleStroke* exact,
     for (int k = 0; k < CONV_LEVELS; k++) {
         ConvRow* r = &row[k];
         memset(r, 0, sizeof *r);
-        r->dt = MOLE_ODE_DEFAULT_DT / (double)(1 << k);
+        r->dt = mole_ode_default_dt(p) / (double)(1 << k);
         MoleRunOptions opt = {.dt = r->dt};
         MoleStroke s;
         r->st = mole_ode_run(p, &opt, &s, &r->err);

@@ -189,12 +189,20 @@ static void finish(Driver* d, MoleEnd end, double t, double x2)
     out->finished = (end == MOLE_END_STOPPED) || (end == MOLE_END_REST && out->impacts > 0);
 }
 
+double mole_ode_default_dt(const MoleParams* p)
+{
+    double w2 = fmax(2.0 * (p->k0 + p->k1) / p->M0, fmax(2.0 * p->k1 / p->M1, 2.0 * p->k0 / p->M2));
+    double w_table2 = sqrt(2.0 * (9.5 + 9.5) * MOLE_N_PER_MM / 0.1); /* 616 rad/s */
+    double w = sqrt(w2);
+    return w > w_table2 ? MOLE_ODE_DEFAULT_DT * w_table2 / w : MOLE_ODE_DEFAULT_DT;
+}
+
 MoleStatus mole_ode_run_config(const MoleParams* p, const MoleRunOptions* opt,
                                const MoleOdeConfig* cfg, MoleStroke* out, MoleOdeStats* stats,
                                MoleError* err)
 {
     mole_stroke_init(out, MOLE_ENGINE_ODE);
-    double h = MOLE_ODE_DEFAULT_DT;
+    double h = mole_ode_default_dt(p);
     if (cfg && cfg->dt > 0)
         h = cfg->dt;
     if (opt && opt->dt > 0)

@@ -17,6 +17,12 @@
  * on the named scenes and on the random groups of Table 2's ranges (README "ODE engine") */
 #define MOLE_ODE_DEFAULT_DT 1e-4 /* s */
 
+/* the step a scene gets when none is given: MOLE_ODE_DEFAULT_DT, shortened for stiffer or
+ * lighter systems than Table 2's so that w dt stays at most 0.062, its value at the stiffest
+ * corner of Table 2 (w bounded by Gershgorin on M^-1 K: 2 (k0 + k1) / M0, 2 k1 / M1,
+ * 2 k0 / M2). Leapfrog is unstable beyond w dt = 2 and loses accuracy long before. */
+double mole_ode_default_dt(const MoleParams* p);
+
 /* runs one stroke (MoleEngineFn shape). opt may be NULL; opt->dt overrides the step,
  * opt->traj (not owned) receives the standard columns plus the extra ones named
  * anvil_impulse_N_s (per sample), kinetic_J, spring_J, friction_work_J (dissipated so far),
@@ -42,7 +48,7 @@ typedef struct MoleOdeStats {
 
 /* engine variants: the tuned engine (default) and the naive baseline of bench */
 typedef struct MoleOdeConfig {
-    double dt;  /* s, nominal step; 0 = MOLE_ODE_DEFAULT_DT */
+    double dt;  /* s, nominal step; 0 = mole_ode_default_dt(p) */
     bool naive; /* fixed step, forces at full weight from the first step, no step landing on
                    impacts: the plain dWorldStep loop the speed goal is measured against */
 } MoleOdeConfig;
