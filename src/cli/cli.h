@@ -59,10 +59,13 @@ int cmd_compare(int argc, char** argv);
 int cmd_bench(int argc, char** argv);
 
 /* ODE engine hooks (cmd_ode.c): the convergence table of `compare` (dt, dt/2, ...: |dS| and
- * the first-impact time against the exact stroke, observed order) and the bench section */
-void cli_compare_convergence(FILE* out, const MoleParams* p, const MoleStroke* exact, bool json);
-/* the same ladder as a CSV (dt_s,abs_dS_mm,abs_dt_impact_s,steps) for `plot convergence`,
- * written atomically */
+ * the first-impact time against the exact stroke, observed order), as text or as a JSON
+ * fragment, and, when csv_path is not NULL, the same ladder as the CSV of `plot convergence`
+ * (dt_s,abs_dS_mm,abs_dt_impact_s,steps; scene names it in the header). Returns the CSV's
+ * status. cli_convergence_csv writes only the CSV. */
+MoleStatus cli_compare_convergence(FILE* out, const MoleParams* p, const MoleStroke* exact,
+                                   bool json, const char* csv_path, const char* scene,
+                                   MoleError* err);
 MoleStatus cli_convergence_csv(const char* path, const char* scene, const MoleParams* p,
                                const MoleStroke* exact, MoleError* err);
 void cli_bench_ode(FILE* out);

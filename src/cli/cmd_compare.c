@@ -59,14 +59,13 @@ static int compare_scene(const CliRunArgs* a, const char* scene, bool first, boo
     if (runs[0].st != MOLE_OK)
         return cli_fail(runs[0].st, &runs[0].err);
     const MoleStroke* ref = &runs[0].s;
-    if (conv_csv) {
+    if (conv_csv && nrun != 4) {
         MoleError err = {{0}};
-        MoleStatus st = nrun == 4 ? cli_convergence_csv(conv_csv, scene, &p, ref, &err)
-                                  : mole_error(&err, MOLE_ERR_UNSUPPORTED,
-                                               "--convergence-csv needs the ode engine");
-        if (st != MOLE_OK)
-            return cli_fail(st, &err);
+        return cli_fail(
+            mole_error(&err, MOLE_ERR_UNSUPPORTED, "--convergence-csv needs the ode engine"), &err);
     }
+    MoleError conv_err = {{0}};
+    MoleStatus conv_st = MOLE_OK;
     if (a->json) {
         printf("%s{\"scene\": ", many ? (first ? "" : ", ") : "");
         mole_json_string(stdout, scene);
@@ -98,14 +97,14 @@ static int compare_scene(const CliRunArgs* a, const char* scene, bool first, boo
         printf("}");
         if (nrun == 4) {
             printf(", ");
-            cli_compare_convergence(stdout, &p, ref, true);
+            conv_st = cli_compare_convergence(stdout, &p, ref, true, conv_csv, scene, &conv_err);
         }
         printf("}");
-        return 0;
+        return conv_st == MOLE_OK ? 0 : cli_fail(conv_st, &conv_err);
     }
     printf("%s%s\n", first ? "" : "\n", scene);
-    printf("  %-11s %-22s %12s %12s %12s %12s %12s %12s\n", "engine", "end", "S mm",
-           "backward mm", "impact s", "vmax m/s", "dS mm", "d impact s");
+    printf("  %-11s %-22s %12s %12s %12s %12s %12s %12s\n", "engine", "end", "S mm", "backward mm",
+           "impact s", "vmax m/s", "dS mm", "d impact s");
     for (int i = 0; i < nrun; i++) {
         const MoleStroke* s = &runs[i].s;
         if (runs[i].st != MOLE_OK) {
@@ -124,8 +123,8 @@ static int compare_scene(const CliRunArgs* a, const char* scene, bool first, boo
         printf("%s\n", s->end == ref->end ? "" : "  OUTCOME DIFFERS");
     }
     if (nrun == 4)
-        cli_compare_convergence(stdout, &p, ref, false);
-    return 0;
+        conv_st = cli_compare_convergence(stdout, &p, ref, false, conv_csv, scene, &conv_err);
+    return conv_st == MOLE_OK ? 0 : cli_fail(conv_st, &conv_err);
 }
 
 int cmd_compare(int argc, char** argv)

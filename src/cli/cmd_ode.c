@@ -56,17 +56,16 @@ static void convergence_ladder(const MoleParams* p, const MoleStroke* exact,
     }
 }
 
-MoleStatus cli_convergence_csv(const char* path, const char* scene, const MoleParams* p,
-                               const MoleStroke* exact, MoleError* err)
+/* the ladder's rows as the CSV of `plot convergence`, written atomically */
+static MoleStatus write_ladder_csv(const char* path, const char* scene,
+                                   const ConvRow row[CONV_LEVELS], MoleError* err)
 {
-    ConvRow row[CONV_LEVELS];
-    convergence_ladder(p, exact, row);
     MoleAtomicFile af;
     MoleStatus st = mole_atomic_open(&af, path, err);
     if (st != MOLE_OK)
         return st;
-    fprintf(af.f, "# molesim %s convergence scene=%s engine=ode reference=analytic\n",
-            MOLE_VERSION, scene);
+    fprintf(af.f, "# molesim %s convergence scene=%s engine=ode reference=analytic\n", MOLE_VERSION,
+            scene);
     fputs("dt_s,abs_dS_mm,abs_dt_impact_s,steps\n", af.f);
     for (int k = 0; k < CONV_LEVELS; k++) {
         if (row[k].st != MOLE_OK)
@@ -77,12 +76,29 @@ MoleStatus cli_convergence_csv(const char* path, const char* scene, const MolePa
     return mole_atomic_commit(&af, err);
 }
 
-void cli_compare_convergence(FILE* out, const MoleParams* p, const MoleStroke* exact, bool json)
+MoleStatus cli_convergence_csv(const char* path, const char* scene, const MoleParams* p,
+                               const MoleStroke* exact, MoleError* err)
+{
+    ConvRow row[CONV_LEVELS];
+    convergence_ladder(p, exact, row);
+    return write_ladder_csv(path, scene, row, err);
+}
+
+MoleStatus cli_compare_convergence(FILE* out, const MoleParams* p, const MoleStroke* exact,
+                                   bool json, const char* csv_path, const char* scene,
+                                   MoleError* err)
 {
     ConvRow row[CONV_LEVELS];
     bool have_exact = exact && exact->end != MOLE_END_NONE;
     if (have_exact)
         convergence_ladder(p, exact, row);
+    if (csv_path) {
+        MoleStatus st = have_exact ? write_ladder_csv(csv_path, scene, row, err)
+                                   : mole_error(err, MOLE_ERR_INVALID,
+                                                "no exact stroke to compare the ode engine with");
+        if (st != MOLE_OK)
+            return st;
+    }
     if (json) {
         fprintf(out, "\"convergence\": [");
         for (int k = 0; have_exact && k < CONV_LEVELS; k++) {
@@ -108,11 +124,11 @@ void cli_compare_convergence(FILE* out, const MoleParams* p, const MoleStroke* e
             fprintf(out, "}");
         }
         fprintf(out, "]");
-        return;
+        return MOLE_OK;
     }
     if (!have_exact) {
         fprintf(out, "ode convergence: no exact stroke to compare with\n");
-        return;
+        return MOLE_OK;
     }
     fprintf(out, "ode convergence against analytic (S tolerance 1%% |S| + 0.01 mm = %.4f mm)\n",
             0.01 * fabs(exact->displacement) / MOLE_MM + 0.01);
@@ -131,6 +147,7 @@ void cli_compare_convergence(FILE* out, const MoleParams* p, const MoleStroke* e
         print_num(out, k ? order_of(row[k - 1].dimpact, r->dimpact) : NAN, 7, 2, 'f');
         fprintf(out, " %8ld\n", r->steps);
     }
+    return MOLE_OK;
 }
 
 /* wall time of one stroke of p under cfg, s */
