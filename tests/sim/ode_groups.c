@@ -79,6 +79,8 @@ enum Class {
     C_BOTH_TMAX,      /* analytic and ode both reach t_max: agree */
     C_EXACT_SPLIT,    /* analytic and rk45 disagree: the exact engine's (issue 13 item 1) */
     C_EXACT_FAILED,   /* analytic or rk45 did not finish: nothing to compare with */
+    C_REFUSED_INPUT,  /* outside the sanity range's joint rules (mass ratio, friction floor):
+                         every engine refuses it with exit 2 before running */
     C_DISAGREE,
     C_HANG,
     C_CRASH,
@@ -95,6 +97,7 @@ static const char* const CLASS_NAME[C_COUNT] = {
     "analytic and ode both reach t_max",
     "analytic and rk45 disagree (exact engine's)",
     "analytic or rk45 failed (no reference)",
+    "refused as input (exit 2: a joint rule of the sanity range)",
     "DISAGREE",
     "HANG",
     "CRASH",
@@ -142,7 +145,10 @@ static Outcome judge(const MoleParams* p)
         return o;
     }
     if (sr != sa || (sa == MOLE_OK && !same_answer(&a, &r, 1e-6, 1e-9))) {
-        o.cls = sr == MOLE_OK || sr == MOLE_ERR_LIMIT ? C_EXACT_SPLIT : C_EXACT_FAILED;
+        /* rk45 out of steps is no reference, not a split */
+        bool rk45_budget = sr == MOLE_ERR_LIMIT && strstr(er.msg, "steps") != NULL;
+        o.cls = (sr == MOLE_OK || sr == MOLE_ERR_LIMIT) && !rk45_budget ? C_EXACT_SPLIT
+                                                                        : C_EXACT_FAILED;
         snprintf(o.why, sizeof o.why, "analytic %s S %.6g mm, rk45 %s S %.6g mm %s",
                  mole_end_name(a.end), a.displacement / MOLE_MM, mole_end_name(r.end),
                  r.displacement / MOLE_MM, er.msg);
@@ -191,7 +197,10 @@ int main(int argc, char** argv)
         for (size_t i = 0; i < RANGE_COUNT; i++)
             CHECK(mole_params_set(&p, RANGES[i].key, text[i], &err) == MOLE_OK);
         p.mu_s = p.mu;
-        CHECK(mole_params_validate(&p, &err) == MOLE_OK);
+        if (mole_params_validate(&p, &err) != MOLE_OK) {
+            count[C_REFUSED_INPUT]++; /* each key is in range, their combination is not */
+            continue;
+        }
         int fd[2];
         if (pipe(fd) != 0)
             return 1;
