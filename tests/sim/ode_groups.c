@@ -3,7 +3,7 @@
  * 1% |S| + 0.01 mm (same end), or exits 1 naming why. Groups where analytic and rk45 disagree
  * are the exact engine's (issue 13 item 1) and are counted apart.
  *
- * usage: ode_groups [N [SEED]]   prints one line per class, then every disagreeing group as
+ * usage: ode_groups [N [SEED [full]]]   prints one line per class, then every disagreeing group as
  * `--set` arguments; exit 0 when no group disagrees. Each group runs in a forked child with a
  * wall-clock limit, so a hang is counted, not suffered. */
 #define _POSIX_C_SOURCE 200809L
@@ -23,18 +23,23 @@
  * budget) */
 #define GROUP_MAX_STEPS 1000000L
 
-/* one sampled key: log-uniform over [hi / 10^decades, hi] (the lower ends are 0, open or
- * closed: a log draw needs a floor, and 6 decades reach far below any real mole) */
+/* one sampled key: log-uniform over [hi / 10^decades, hi]. The default draw spans 6 decades
+ * below each range's top (far below any real mole); `full` spans each documented range
+ * (src/include/molesim/params.h): the masses down to 1e-11 kg, the springs to 1e-6 N/mm, the
+ * ranges that open at 0 over 12 decades, and mu, N and g exactly 0 in one draw of ten. */
 typedef struct Range {
     const char* key;
-    double hi;      /* edge units, src/model/params.c */
-    double decades; /* 0: uniform over [0, hi] */
+    double hi;           /* edge units */
+    double decades;      /* 0: uniform over [0, hi] */
+    double full_decades; /* the `full` draw's */
+    bool zero_allowed;   /* 0 is in the range (closed at 0) */
 } Range;
 
 static const Range RANGES[] = {
-    {"M0", 1000, 6},    {"M1", 1000, 6}, {"M2", 1000, 6},    {"k0", 1e5, 6},   {"k1", 1e5, 6},
-    {"preload", 1e4, 6}, {"gap", 1e4, 6}, {"mu", 10, 6},     {"N", 1e7, 6},    {"g", 1000, 6},
-    {"e", 1, 0},         {"t_max", 1e4, 6},
+    {"M0", 1000, 6, 14, false},      {"M1", 1000, 6, 14, false}, {"M2", 1000, 6, 14, false},
+    {"k0", 1e5, 6, 11, false},       {"k1", 1e5, 6, 11, false},  {"preload", 1e4, 6, 12, false},
+    {"gap", 1e4, 6, 12, false},      {"mu", 10, 6, 12, true},    {"N", 1e7, 6, 12, true},
+    {"g", 1000, 6, 12, true},        {"e", 1, 0, 0, false},      {"t_max", 1e4, 6, 12, false},
 };
 #define RANGE_COUNT (sizeof RANGES / sizeof RANGES[0])
 
@@ -53,12 +58,15 @@ static double uniform01(uint64_t* s)
 }
 
 /* the group's values as text, so the report reproduces it with `molesim run --set` */
-static void draw_group(uint64_t* seed, char text[RANGE_COUNT][32])
+static void draw_group(uint64_t* seed, bool full, char text[RANGE_COUNT][32])
 {
     for (size_t i = 0; i < RANGE_COUNT; i++) {
+        const Range* r = &RANGES[i];
+        double decades = full ? r->full_decades : r->decades;
         double u = uniform01(seed);
-        double v = RANGES[i].decades > 0 ? RANGES[i].hi * pow(10.0, -RANGES[i].decades * u)
-                                         : RANGES[i].hi * u;
+        double v = decades > 0 ? r->hi * pow(10.0, -decades * u) : r->hi * u;
+        if (full && r->zero_allowed && uniform01(seed) < 0.1)
+            v = 0;
         snprintf(text[i], sizeof text[i], "%.6g", v);
     }
 }
@@ -175,10 +183,9 @@ static Outcome judge(const MoleParams* p)
     return o;
 }
 
-static void print_counts(const long count[C_COUNT], long groups, const char* seed)
+static void print_counts(const long count[C_COUNT], long groups, const char* label)
 {
-    printf("%ld groups, log-uniform over 6 decades below each sanity range's top (seed %s)\n",
-           groups, seed);
+    printf("%ld groups, log-uniform (%s)\n", groups, label);
     for (int c = 0; c < C_COUNT; c++)
         printf("  %6ld  %s\n", count[c], CLASS_NAME[c]);
     fflush(stdout);
@@ -188,10 +195,14 @@ int main(int argc, char** argv)
 {
     long n = argc > 1 ? atol(argv[1]) : 200;
     uint64_t seed = argc > 2 ? strtoull(argv[2], NULL, 10) : 13;
+    bool full = argc > 3 && strcmp(argv[3], "full") == 0;
+    char label[64];
+    snprintf(label, sizeof label, "seed %s, %s", argc > 2 ? argv[2] : "13",
+             full ? "each documented range whole" : "6 decades below each range's top");
     long count[C_COUNT] = {0};
     for (long g = 0; g < n; g++) {
         char text[RANGE_COUNT][32];
-        draw_group(&seed, text);
+        draw_group(&seed, full, text);
         MoleParams p = mole_params_paper();
         MoleError err = {{0}};
         for (size_t i = 0; i < RANGE_COUNT; i++)
@@ -228,7 +239,7 @@ int main(int argc, char** argv)
         }
         count[o.cls]++;
         if ((g + 1) % 250 == 0 && g + 1 < n)
-            print_counts(count, g + 1, argc > 2 ? argv[2] : "13"); /* so far */
+            print_counts(count, g + 1, label); /* so far */
         if (o.cls >= C_EXIT1_LIMIT && o.cls != C_BOTH_TMAX && o.cls != C_AGREE) {
             printf("group %ld %s:", g, CLASS_NAME[o.cls]);
             for (size_t i = 0; i < RANGE_COUNT; i++)
@@ -236,7 +247,7 @@ int main(int argc, char** argv)
             printf("\n    %s\n", o.why);
         }
     }
-    print_counts(count, n, argc > 2 ? argv[2] : "13");
+    print_counts(count, n, label);
     CHECK(count[C_DISAGREE] == 0 && count[C_HANG] == 0 && count[C_CRASH] == 0);
     return mole_test_exit();
 }
