@@ -2,7 +2,7 @@
 mole_pkg(ODE ode)
 mole_pkg(CCD ccd)
 
-mole_module(mole_sim scene.c run.c probe.c convergence.c LINK PkgConfig::ODE PkgConfig::CCD)
+mole_module(mole_sim scene.c trap.c run.c probe.c convergence.c LINK PkgConfig::ODE PkgConfig::CCD)
 
 # the libccd call counter of the collider probe: programs only, never the library (it
 # interposes libccd's ccdMPRPenetration and forwards through dlsym RTLD_NEXT: libdl)

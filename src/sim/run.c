@@ -658,7 +658,9 @@ static void shift_history(Driver* d, const OdeStepInfo* info, const Sample* cur,
 static MoleStatus advance(Driver* d, double h, MoleError* err)
 {
     OdeStepInfo info;
-    ode_sim_step(d->s, h, &info);
+    char why[200];
+    if (!ode_sim_step(d->s, h, &info, why, sizeof why))
+        return fail(d, err, why);
     d->stats.steps++;
     double u_n[3], x_np1[3];
     ode_sim_velocities(d->s, u_n);

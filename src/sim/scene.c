@@ -198,7 +198,10 @@ void ode_sim_deinit(OdeSim* s)
     dGeomDestroy(s->plug);   /* the two outside the space */
     dGeomDestroy(s->supp_geom);
     dWorldSetStepThreadingImplementation(s->world, NULL, NULL);
-    dThreadingFreeImplementation(s->threading);
+    if (s->abandoned)
+        ode_trap_keep(s->threading); /* its job list is mid-step: freeing it aborts */
+    else
+        dThreadingFreeImplementation(s->threading);
     dWorldDestroy(s->world); /* destroys bodies and joints */
     dCloseODE();
     s->world = NULL;
@@ -845,7 +848,7 @@ static double contact_losses(const OdeSim* s, const double u[3], double h)
     return loss;
 }
 
-void ode_sim_step(OdeSim* s, double h, OdeStepInfo* info)
+static void step_scene(OdeSim* s, double h, OdeStepInfo* info)
 {
     const MoleParams* p = &s->p;
     double x[3], u[3];
@@ -1012,4 +1015,23 @@ void ode_sim_test_push(OdeSim* s, double accel)
 void ode_sim_test_springs_off(OdeSim* s)
 {
     s->test.springs_off = true;
+}
+
+typedef struct StepCall {
+    OdeSim* s;
+    double h;
+    OdeStepInfo* info;
+} StepCall;
+
+static void step_call(void* arg)
+{
+    StepCall* c = arg;
+    step_scene(c->s, c->h, c->info);
+}
+
+bool ode_sim_step(OdeSim* s, double h, OdeStepInfo* info, char* why, size_t why_size)
+{
+    StepCall c = {s, h, info};
+    s->abandoned = !ode_trap_call(step_call, &c, why, why_size);
+    return !s->abandoned;
 }

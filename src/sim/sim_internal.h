@@ -64,6 +64,7 @@ typedef struct OdeSim {
     dSpaceID space;
     dJointGroupID contact_group;
     dThreadingImplementationID threading;
+    bool abandoned; /* a step ODE failed inside (trap.c): its threading cannot be freed */
     dBodyID body[3];
     dGeomID bar, tube, anvil, plug, supp_geom, hammer_geom;
     double bar_length, bar_x; /* m, the bar's length and where its centre is now */
@@ -121,8 +122,17 @@ MoleStatus ode_sim_init(OdeSim* s, const MoleParams* p, bool naive, MoleError* e
 void ode_sim_deinit(OdeSim* s);
 
 /* one step of nominal length h: collision pass, the step landing on an impact (unless
- * naive), spring forces, regolith, dWorldStep */
-void ode_sim_step(OdeSim* s, double h, OdeStepInfo* info);
+ * naive), spring forces, regolith, dWorldStep. False when ODE failed inside it (its internal
+ * error in why): the scene is then only fit for ode_sim_deinit. */
+bool ode_sim_step(OdeSim* s, double h, OdeStepInfo* info, char* why, size_t why_size);
+
+/* fn(arg) with ODE's error and debug handlers turned from abort() into a false return
+ * (src/sim/trap.c), the message in why */
+bool ode_trap_call(void (*fn)(void*), void* arg, char* why, size_t why_size);
+
+/* a threading implementation left mid-step by a trapped failure: ODE asserts if it is
+ * freed, so it is kept (reachable, not leaked) for the process's life */
+void ode_trap_keep(dThreadingImplementationID threading);
 
 /* displacements from release along the bar (m) and the bodies' current velocities (m/s).
  * dWorldStep is symplectic Euler: the velocity of a body is its mean over the last step. */

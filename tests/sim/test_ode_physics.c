@@ -8,6 +8,16 @@
 #define H 5e-5 /* s, a step of the order of the default */
 
 /* a scene with nothing loaded: no preload (the force spring at its free length) */
+/* one step that ODE must not fail */
+static void step(OdeSim* s, double h, OdeStepInfo* info)
+{
+    char why[200];
+    bool ok = ode_sim_step(s, h, info, why, sizeof why);
+    if (!ok)
+        fprintf(stderr, "step failed: %s\n", why);
+    CHECK(ok);
+}
+
 static MoleParams quiet_params(void)
 {
     MoleParams p = mole_params_paper();
@@ -34,7 +44,7 @@ static void test_spring_period(void)
     double x[3], prev = 0, t_half = NAN, xmin = 0, e_err = 0;
     for (int i = 0; i < 20000; i++) {
         double t0 = s.t;
-        ode_sim_step(&s, H, &info);
+        step(&s, H, &info);
         ode_sim_positions(&s, x);
         xmin = fmin(xmin, x[B_SUPP]);
         if (isnan(t_half) && prev < 0 && x[B_SUPP] >= 0)
@@ -58,7 +68,7 @@ static void test_spring_period(void)
     while (s.t < t_end) {
         double xs[3];
         ode_sim_positions(&s, xs);
-        ode_sim_step(&s, H, &info);
+        step(&s, H, &info);
         ode_sim_velocities(&s, u);
         /* energy at the step start: velocity there is the mean of the two half steps */
         double v = 0.5 * (u_prev[B_SUPP] + u[B_SUPP]);
@@ -93,7 +103,7 @@ static void test_elastic_impact(void)
         double u[3];
         bool hit = false;
         for (int i = 0; i < 4000 && !hit; i++) {
-            ode_sim_step(&s, H, &info);
+            step(&s, H, &info);
             hit = info.anvil_contact;
         }
         CHECK(hit);
@@ -123,7 +133,7 @@ static double push_run(const MoleParams* p, double a, double t_end)
     ode_sim_test_push(&s, a);
     OdeStepInfo info;
     while (s.t < t_end - 1e-12)
-        ode_sim_step(&s, fmin(H, t_end - s.t), &info);
+        step(&s, fmin(H, t_end - s.t), &info);
     double x[3];
     ode_sim_positions(&s, x);
     ode_sim_deinit(&s);
@@ -169,7 +179,7 @@ static void test_slide_and_stop(void)
     OdeStepInfo info;
     double u[3] = {0, 0, v0}, x[3];
     for (int i = 0; i < 100000 && u[B_HOUSING] > SIM_V_STUCK; i++) {
-        ode_sim_step(&s, H, &info);
+        step(&s, H, &info);
         ode_sim_velocities(&s, u);
     }
     ode_sim_positions(&s, x);

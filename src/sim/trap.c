@@ -1,0 +1,63 @@
+/* sim: ODE's internal errors as a failed step instead of abort().
+ *
+ * ODE reports a broken invariant (e.g. "!bSafeNormalize4Fault" in dxNormalize4 when a
+ * body's quaternion has become NaN inside dWorldStep) through dDebug, which calls the debug
+ * handler and then abort()s; dError does the same. ODE's own error.cpp names longjmp out of
+ * the handler as the way to recover. Only that step is abandoned: the caller reports the
+ * stroke as diverged (exit 1) and destroys its world, which is never stepped again. The jump
+ * target is per thread, so strokes in several threads each catch their own. */
+#include "sim_internal.h"
+
+#include <pthread.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+static _Thread_local jmp_buf* trap_target;
+static _Thread_local char trap_why[200];
+
+static void on_ode_failure(int num, const char* msg, va_list ap)
+{
+    if (!trap_target) { /* outside a trapped call: ODE's own behaviour, abort after it */
+        fprintf(stderr, "ODE error %d: ", num);
+        vfprintf(stderr, msg, ap);
+        fputc('\n', stderr);
+        abort();
+    }
+    int n = snprintf(trap_why, sizeof trap_why, "ODE internal error %d: ", num);
+    if (n > 0 && (size_t)n < sizeof trap_why)
+        vsnprintf(trap_why + n, sizeof trap_why - (size_t)n, msg, ap);
+    longjmp(*trap_target, 1);
+}
+
+bool ode_trap_call(void (*fn)(void*), void* arg, char* why, size_t why_size)
+{
+    dSetErrorHandler(on_ode_failure);
+    dSetDebugHandler(on_ode_failure);
+    jmp_buf target;
+    if (setjmp(target) != 0) {
+        trap_target = NULL;
+        snprintf(why, why_size, "%s", trap_why);
+        return false;
+    }
+    trap_target = &target;
+    fn(arg);
+    trap_target = NULL;
+    return true;
+}
+
+/* at most this many abandoned implementations are kept reachable; a process that fails more
+ * strokes than that inside ODE leaks the rest (a few hundred bytes each) */
+#define KEPT_MAX 64
+static dThreadingImplementationID kept[KEPT_MAX];
+static int kept_count;
+static pthread_mutex_t kept_lock = PTHREAD_MUTEX_INITIALIZER;
+
+void ode_trap_keep(dThreadingImplementationID threading)
+{
+    pthread_mutex_lock(&kept_lock);
+    if (kept_count < KEPT_MAX)
+        kept[kept_count++] = threading;
+    pthread_mutex_unlock(&kept_lock);
+}
