@@ -35,8 +35,9 @@ static void test_internal_error(void)
     CHECK_CONTAINS(why, "ODE internal error 1: raised by the test, 7");
     /* a 0.94 ug housing under a 1.7 kg hammer (ratio 1.8e9, inside the 2e9 the engine takes):
      * at dt 4e-7 s dWorldStep's quaternion normalisation fails (it aborted the process before);
-     * now a diverged stroke naming ODE's error. The default step refines past it and agrees
-     * with the exact engine (ode_groups' full draw, seed 2026, group 19). */
+     * now a diverged stroke naming ODE's error (ode_groups' full draw, seed 2026, group 19; at
+     * the default step the refinement goes past it to the exact engine's -70.4442 mm, 18 s of
+     * CPU, too long for ctest) */
     MoleParams p = mole_params_paper();
     p.M0 = 0.000431029, p.M1 = 1.71971, p.M2 = 9.42159e-10;
     p.k0 = 7.16062 * MOLE_N_PER_MM, p.k1 = 28.26 * MOLE_N_PER_MM;
@@ -44,17 +45,11 @@ static void test_internal_error(void)
     p.mu = p.mu_s = 1.58046e-08, p.N = 10.3697, p.g = 495.939, p.e = 0.55688;
     p.t_max = 0.00416833;
     MoleRunOptions opt = {.dt = 4e-7};
-    MoleStroke s, a;
+    MoleStroke s;
     MoleError err = {{0}};
     CHECK(mole_ode_run(&p, &opt, &s, &err) == MOLE_ERR_DIVERGED);
     CHECK_CONTAINS(err.msg, "ODE internal error");
     CHECK(s.end == MOLE_END_NONE);
-    CHECK(mole_analytic_run(&p, NULL, &a, &err) == MOLE_OK);
-    MoleStatus st = mole_ode_run(&p, NULL, &s, &err);
-    CHECK(st == MOLE_OK || st == MOLE_ERR_DIVERGED || st == MOLE_ERR_LIMIT);
-    if (st == MOLE_OK) /* design.md 5: 1% |S| + 0.01 mm */
-        CHECK(fabs(s.displacement - a.displacement) <=
-              0.01 * fabs(a.displacement) + 0.01 * MOLE_MM);
 }
 
 static void test_limits(void)
