@@ -300,7 +300,7 @@ static int plot_fig6(int argc, char** argv)
     if (!pa.in)
         return cli_usage_error("plot fig6 needs --in CSV (columns S_mm, optionally finished)");
     const char* names[] = {"S_mm", "finished?"};
-    Columns c;
+    Columns c = {0}; /* read_columns takes strict and on_comment from it */
     if ((rc = read_columns(pa.in, names, 2, &c)))
         return rc;
     MoleError err = {{0}};
@@ -319,7 +319,7 @@ static int plot_fig10(int argc, char** argv)
     if (!pa.in)
         return cli_usage_error("plot fig10 needs --in CSV (columns N_N, S_mm, max_backward_mm)");
     const char* names[] = {"N_N", "S_mm", "max_backward_mm", "finished?"};
-    Columns c;
+    Columns c = {0}; /* read_columns takes strict and on_comment from it */
     if ((rc = read_columns(pa.in, names, 4, &c)))
         return rc;
     MoleError err = {{0}};
@@ -339,7 +339,7 @@ static int plot_convergence(int argc, char** argv)
     if (!pa.in)
         return cli_usage_error("plot convergence needs --in CSV (columns dt_s, abs_dS_mm)");
     const char* names[] = {"dt_s", "abs_dS_mm", "abs_dt_impact_s?"};
-    Columns c;
+    Columns c = {0}; /* read_columns takes strict and on_comment from it */
     if ((rc = read_columns(pa.in, names, 3, &c)))
         return rc;
     MoleError err = {{0}};
