@@ -141,7 +141,8 @@ static void eigen_cached(ExactCache* cache, int n, const double A[3][3], double 
  * K / M overflows, e.g. M0 = 1e-300 kg against k1 = 8500 N/m) */
 static bool modal_init(ExactCache* cache, const Dynamics* d, const double y0[Y_N], Modal* m)
 {
-    memset(m, 0, sizeof *m);
+    /* every field is written below (the mode tables for the n modes the regime has) */
+    m->n = 0;
     memcpy(m->y0, y0, sizeof m->y0);
     for (int i = 0; i < 3; i++) {
         m->rep[i] = mole_dyn_rep(d, i);
@@ -155,13 +156,15 @@ static bool modal_init(ExactCache* cache, const Dynamics* d, const double y0[Y_N
     for (int i = 0; i < 3; i++)
         m->idx[i] = m->idx[m->rep[i]];
     int n = m->n;
+    bool tied = d->follow[0] || d->follow[1] || d->follow[2];
+    m->tied = tied;
     double sq[3], A[3][3] = {{0}}, Fe[3], Kr[3][3];
     for (int i = 0; i < n; i++) {
         int bi = m->dof[i];
         /* a group's mass and load: its carrier first, then the bodies tied to it */
         int member[3], nm = 0;
         member[nm++] = bi;
-        for (int b = 0; b < 3; b++)
+        for (int b = 0; tied && b < 3; b++)
             if (b != bi && m->act[b] && m->rep[b] == bi)
                 member[nm++] = b;
         double mass = 0.0;
@@ -182,8 +185,6 @@ static bool modal_init(ExactCache* cache, const Dynamics* d, const double y0[Y_N
         }
         sq[i] = sqrt(mass);
     }
-    bool tied = d->follow[0] || d->follow[1] || d->follow[2];
-    m->tied = tied;
     for (int i = 0; i < n; i++) {
         for (int j = 0; j < n; j++) {
             /* a group's stiffness: the sum over its members' rows and columns */
@@ -225,6 +226,7 @@ static bool modal_init(ExactCache* cache, const Dynamics* d, const double y0[Y_N
         /* K is positive semi-definite; eigenvalues at rounding level are rigid modes */
         m->zero[k] = !(lambda[k] > 1e-10 * lmax);
         if (m->zero[k]) {
+            m->omega[k] = 0.0;
             m->P[k] = eta;
             m->C[k] = deta;
             m->S[k] = load;
@@ -293,10 +295,30 @@ static void modal_state(const Modal* m, double tau, double y[Y_N])
 
 static void gform_init(const Modal* m, const EventFn* ev, GForm* g)
 {
-    memset(g, 0, sizeof *g);
     g->p0 = ev->c;
+    g->p1 = g->p2 = 0.0;
+    g->L2 = g->L3 = g->L4 = 0.0;
     g->scale = fabs(ev->c);
+    g->nosc = 0;
+    g->increment = false;
+    /* the event's terms on the mode rows, al_k = sum ax T[rx][k] and be_k = sum av T[rv][k]:
+     * the carriers in row (= body) order, then the tied bodies. Coefficients that are zero
+     * are left out (an event names one to four of the six): they would add exact zeros. */
+    double ax[3], av[3];
+    int rx[3], rv[3], nx = 0, nv = 0;
+    for (int pass = 0; pass < (m->tied ? 2 : 1); pass++) {
+        for (int b = 0; b < 3; b++) {
+            if (!m->act[b] || (m->rep[b] != b) != (pass == 1))
+                continue;
+            if (ev->a[b] != 0.0)
+                ax[nx] = ev->a[b], rx[nx++] = m->idx[b];
+            if (ev->a[3 + b] != 0.0)
+                av[nv] = ev->a[3 + b], rv[nv++] = m->idx[b];
+        }
+    }
     for (int j = 0; j < Y_N; j++) {
+        if (ev->a[j] == 0.0)
+            continue;
         if (!m->act[j % 3]) {
             g->p0 += ev->a[j] * m->y0[j];
             g->scale += fabs(ev->a[j] * m->y0[j]);
@@ -305,18 +327,14 @@ static void gform_init(const Modal* m, const EventFn* ev, GForm* g)
             g->scale += fabs(ev->a[j] * m->off[j]);
         }
     }
+    for (int k = 0; k < 3; k++)
+        g->A[k] = g->B[k] = g->R[k] = 0.0;
     for (int k = 0; k < m->n; k++) {
         double al = 0, be = 0;
-        for (int i = 0; i < m->n; i++) {
-            al += ev->a[m->dof[i]] * m->T[i][k];
-            be += ev->a[3 + m->dof[i]] * m->T[i][k];
-        }
-        for (int b = 0; m->tied && b < 3; b++) {
-            if (m->act[b] && m->rep[b] != b) {
-                al += ev->a[b] * m->T[m->idx[b]][k];
-                be += ev->a[3 + b] * m->T[m->idx[b]][k];
-            }
-        }
+        for (int q = 0; q < nx; q++)
+            al += ax[q] * m->T[rx[q]][k];
+        for (int q = 0; q < nv; q++)
+            be += av[q] * m->T[rv[q]][k];
         if (m->zero[k]) {
             g->p0 += al * m->P[k] + be * m->C[k];
             g->p1 += al * m->C[k] + be * m->S[k];
@@ -357,30 +375,11 @@ static void gform_increment(const Dynamics* d, const double y0[Y_N], const Event
     }
 }
 
-/* g, g', g'' at tau, and the noise floor of g there. Only the modes with a term in g are
- * summed: the others would add exact zeros; at tau = 0 (every event's first look) cos and sin
- * are 1 and 0 without the library's call. */
-static void gform_eval(const Modal* m, const GForm* g, double tau, double out[4])
+/* gform_eval in the increment form (a g that starts at zero; rare: out of line) */
+static void gform_eval_increment(const Modal* m, const GForm* g, double tau, double out[4])
 {
-    double v = g->p0 + (g->p1 + g->p2 * tau) * tau, d1 = g->p1 + 2.0 * g->p2 * tau,
-           d2 = 2.0 * g->p2;
+    double d2 = 2.0 * g->p2;
     double tail = fabs(g->p1 * tau) + fabs(g->p2) * tau * tau;
-    if (!g->increment) {
-        for (int i = 0; i < g->nosc; i++) {
-            int k = g->osc[i];
-            double w = m->omega[k], ph = w * tau;
-            double c = tau == 0.0 ? 1.0 : cos(ph), s = tau == 0.0 ? 0.0 : sin(ph);
-            double ac = g->A[k] * c + g->B[k] * s;
-            v += ac;
-            d1 += w * (g->B[k] * c - g->A[k] * s);
-            d2 -= w * w * ac;
-        }
-        out[0] = v;
-        out[1] = d1;
-        out[2] = d2;
-        out[3] = NOISE_REL * (g->scale + tail);
-        return;
-    }
     double inc = g->g0 + (g->g1 + g->p2 * tau) * tau, dinc = g->g1 + 2.0 * g->p2 * tau;
     double inc_scale = g->scale0;
     for (int i = 0; i < g->nosc; i++) {
@@ -400,6 +399,33 @@ static void gform_eval(const Modal* m, const GForm* g, double tau, double out[4]
     out[3] = NOISE_REL * (inc_scale + tail);
 }
 
+/* g, g', g'' at tau, and the noise floor of g there. Only the modes with a term in g are
+ * summed: the others would add exact zeros; at tau = 0 (every event's first look) cos and sin
+ * are 1 and 0 without the library's call. Inline: the marcher's loop is mostly this. */
+static inline void gform_eval(const Modal* m, const GForm* g, double tau, double out[4])
+{
+    if (g->increment) {
+        gform_eval_increment(m, g, tau, out);
+        return;
+    }
+    double v = g->p0 + (g->p1 + g->p2 * tau) * tau, d1 = g->p1 + 2.0 * g->p2 * tau,
+           d2 = 2.0 * g->p2;
+    double tail = fabs(g->p1 * tau) + fabs(g->p2) * tau * tau;
+    for (int i = 0; i < g->nosc; i++) {
+        int k = g->osc[i];
+        double w = m->omega[k], ph = w * tau;
+        double c = tau == 0.0 ? 1.0 : cos(ph), s = tau == 0.0 ? 0.0 : sin(ph);
+        double ac = g->A[k] * c + g->B[k] * s;
+        v += ac;
+        d1 += w * (g->B[k] * c - g->A[k] * s);
+        d2 -= w * w * ac;
+    }
+    out[0] = v;
+    out[1] = d1;
+    out[2] = d2;
+    out[3] = NOISE_REL * (g->scale + tail);
+}
+
 /* the noise floor of g at tau alone, as gform_eval's (no trigonometry needed) */
 static double gform_noise(const Modal* m, const GForm* g, double tau)
 {
@@ -416,6 +442,15 @@ static double gform_noise(const Modal* m, const GForm* g, double tau)
 static double safe_step(double g, double d1, double L2)
 {
     return mole_march_safe_step(g, d1, L2);
+}
+
+/* the marcher's first step from tau = 0, where g is v (above its noise floor), as the loop of
+ * mole_exact_segment takes it; 0 (the loop looks again and decides) when it is below the time's
+ * resolution */
+static double first_step(const GForm* g, const double v[4])
+{
+    double h = safe_step(v[0], v[1], g->L2);
+    return h > 4e-16 * (1.0 + 0.0) ? h : 0.0;
 }
 
 double mole_march_step_off_zero(const MoleMarchForm* g, const double v[4], bool leave)
@@ -708,14 +743,19 @@ MoleStatus mole_exact_segment(void* ctx, const Dynamics* d, const EventFn* ev, i
                          : br[k].lo >= 0 ? KNOWN : MARCH;
             next[k] = how[k] == MARCH ? 0.0 : br[k].lo;
         }
-        if (v[0] > v[3])
+        if (v[0] > v[3]) {
+            if (how[k] == MARCH)
+                next[k] = first_step(&gf[k], v);
             continue;
+        }
         /* g starts at zero (the housing's velocity as it starts to slip): from here on it is
          * evaluated in the increment form, whose noise floor starts at that of a . y0 + c */
         gform_increment(d, y0, &ev[k], &gf[k]);
         gform_eval(&m, &gf[k], 0.0, v);
-        if (v[0] > v[3] && !ev[k].leave_start)
-            continue; /* clear of zero in the finer form: marched in it from here */
+        if (v[0] > v[3] && !ev[k].leave_start) {
+            next[k] = first_step(&gf[k], v); /* clear of zero in the finer form: marched in it */
+            continue;
+        }
         /* an event to leave: the longest certified start (a second derivative at its noise
          * floor would otherwise certify a few ulps and the marcher stall at the zero), also
          * when the increment form already sees g a few ulps above zero */
@@ -726,7 +766,7 @@ MoleStatus mole_exact_segment(void* ctx, const Dynamics* d, const EventFn* ev, i
         if (ev[k].leave_start && !(h * wmax >= 1e-6)) /* none, or a stall-sized start */
             h = fmax(h, step_off_leave(&m, &gf[k], v));
         if (h > 0 || v[0] > v[3]) {
-            next[k] = h;
+            next[k] = h > 0 ? h : first_step(&gf[k], v);
         } else {
             fired = k;
             tau_fired = 0.0;
@@ -772,15 +812,33 @@ MoleStatus mole_exact_segment(void* ctx, const Dynamics* d, const EventFn* ev, i
             tau_fired = next[k];
             break;
         }
-        if (++evals > MAX_EVALS)
-            return mole_error(err, MOLE_ERR_DIVERGED,
-                              "the event locator did not converge near t = %.9g s", t0 + next[k]);
-        gform_eval(&m, &gf[k], next[k], v);
-        double h = v[0] <= v[3] ? 0.0 : safe_step(v[0], v[1], gf[k].L2);
-        if (h > 4e-16 * (1.0 + next[k])) {
-            next[k] += h;
-            continue;
+        /* k is marched while it stays first in line, the one the scan above would pick:
+         * before every earlier event's next, at most every later one's and tau_limit */
+        double before = INFINITY, upto = tau_limit;
+        for (int j = 0; j < nev; j++) {
+            if (j < k)
+                before = mole_min(before, next[j]);
+            else if (j > k)
+                upto = mole_min(upto, next[j]);
         }
+        double h;
+        bool root = false;
+        while (!root) {
+            if (++evals > MAX_EVALS)
+                return mole_error(err, MOLE_ERR_DIVERGED,
+                                  "the event locator did not converge near t = %.9g s",
+                                  t0 + next[k]);
+            gform_eval(&m, &gf[k], next[k], v);
+            h = v[0] <= v[3] ? 0.0 : safe_step(v[0], v[1], gf[k].L2);
+            root = !(h > 4e-16 * (1.0 + next[k]));
+            if (!root) {
+                next[k] += h;
+                if (!(next[k] < before && next[k] <= upto))
+                    break; /* another event is first in line now */
+            }
+        }
+        if (!root)
+            continue;
         /* a root (or a tangency at the noise floor, as good as one) */
         if (ev[k].extremum && res->extremum_count < MAX_EXTREMA) {
             modal_state(&m, next[k], res->extremum_y[res->extremum_count++]);
