@@ -59,7 +59,8 @@ typedef struct SegmentResult {
     long steps;         /* integrator steps or marcher evaluations */
     double damping;     /* J, the dashpots' work over the segment: the integral of v^T C v */
     int extremum_count; /* extremum events passed on the way, in time order */
-    double extremum_y[MAX_EXTREMA][Y_N];
+    double extremum_v2[MAX_EXTREMA]; /* m/s, the housing's velocity at each (all a driver
+                                        takes from an extremum) */
 } SegmentResult;
 
 /* integrates the regime from (t0, y0) until the first event or t_limit, pushing samples

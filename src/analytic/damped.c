@@ -931,7 +931,9 @@ MoleStatus mole_damped_segment(DampedCache* cache, const Dynamics* d, const Even
             continue;
         }
         if (ev[k].extremum && res->extremum_count < MAX_EXTREMA) {
-            dmodal_state(&m, next[k], res->extremum_y[res->extremum_count++]);
+            double ye[Y_N];
+            dmodal_state(&m, next[k], ye);
+            res->extremum_v2[res->extremum_count++] = ye[Y_V2];
             dform_negate(&gf[k]);
             for (int i = 0; i < 3; i++)
                 v[i] = -v[i];

@@ -247,11 +247,25 @@ static bool modal_init(ExactCache* cache, const Dynamics* d, const double y0[Y_N
     return true;
 }
 
-static void modal_trig(const Modal* m, double tau, double c[3], double s[3])
+/* cos and sin of the modes' phases at tau as the marcher's last evaluation computed them
+ * (have[k]: mode k was among them): an event's state is taken where its function was last
+ * evaluated, so its trigonometry is known there */
+typedef struct TrigMemo {
+    double tau;
+    double c[3], s[3];
+    bool have[3];
+} TrigMemo;
+
+/* memo: nullable, used where it holds tau's values */
+static void modal_trig(const Modal* m, double tau, const TrigMemo* memo, double c[3], double s[3])
 {
+    bool known = memo && memo->tau == tau;
     for (int k = 0; k < m->n; k++) {
         if (m->zero[k]) {
             c[k] = s[k] = 0.0;
+        } else if (known && memo->have[k]) {
+            c[k] = memo->c[k];
+            s[k] = memo->s[k];
         } else {
             double ph = m->omega[k] * tau;
             c[k] = cos(ph);
@@ -260,10 +274,34 @@ static void modal_trig(const Modal* m, double tau, double c[3], double s[3])
     }
 }
 
-static void modal_state(const Modal* m, double tau, double y[Y_N])
+/* the velocity of body b at tau alone, by modal_state's arithmetic (the terms it leaves out
+ * are exact zeros) */
+static double modal_velocity(const Modal* m, double tau, int b)
+{
+    if (!m->act[b])
+        return m->y0[3 + b];
+    int i = m->idx[b]; /* a tied body moves with its carrier's row */
+    double v = 0;
+    for (int k = 0; k < m->n; k++) {
+        if (m->T[i][k] == 0.0)
+            continue;
+        double deta;
+        if (m->zero[k]) {
+            deta = m->C[k] + m->S[k] * tau;
+        } else {
+            double w = m->omega[k], ph = w * tau;
+            deta = w * (m->S[k] * cos(ph) - m->C[k] * sin(ph));
+        }
+        v += m->T[i][k] * deta;
+    }
+    return v;
+}
+
+/* memo: nullable (modal_trig) */
+static void modal_state(const Modal* m, double tau, const TrigMemo* memo, double y[Y_N])
 {
     double c[3], s[3], eta[3], deta[3];
-    modal_trig(m, tau, c, s);
+    modal_trig(m, tau, memo, c, s);
     for (int k = 0; k < m->n; k++) {
         if (m->zero[k]) {
             eta[k] = m->P[k] + m->C[k] * tau + 0.5 * m->S[k] * tau * tau;
@@ -402,11 +440,18 @@ static void gform_eval_increment(const Modal* m, const GForm* g, double tau, dou
 /* g, g', g'' at tau, and the noise floor of g there. Only the modes with a term in g are
  * summed: the others would add exact zeros; at tau = 0 (every event's first look) cos and sin
  * are 1 and 0 without the library's call. Inline: the marcher's loop is mostly this. */
-static inline void gform_eval(const Modal* m, const GForm* g, double tau, double out[4])
+static inline void gform_eval_memo(const Modal* m, const GForm* g, double tau, double out[4],
+                                   TrigMemo* memo)
 {
     if (g->increment) {
         gform_eval_increment(m, g, tau, out);
+        if (memo)
+            memo->tau = NAN;
         return;
+    }
+    if (memo) {
+        memo->tau = tau;
+        memo->have[0] = memo->have[1] = memo->have[2] = false;
     }
     double v = g->p0 + (g->p1 + g->p2 * tau) * tau, d1 = g->p1 + 2.0 * g->p2 * tau,
            d2 = 2.0 * g->p2;
@@ -419,11 +464,21 @@ static inline void gform_eval(const Modal* m, const GForm* g, double tau, double
         v += ac;
         d1 += w * (g->B[k] * c - g->A[k] * s);
         d2 -= w * w * ac;
+        if (memo) {
+            memo->c[k] = c;
+            memo->s[k] = s;
+            memo->have[k] = true;
+        }
     }
     out[0] = v;
     out[1] = d1;
     out[2] = d2;
     out[3] = NOISE_REL * (g->scale + tail);
+}
+
+static inline void gform_eval(const Modal* m, const GForm* g, double tau, double out[4])
+{
+    gform_eval_memo(m, g, tau, out, NULL);
 }
 
 /* the noise floor of g at tau alone, as gform_eval's (no trigonometry needed) */
@@ -730,6 +785,7 @@ MoleStatus mole_exact_segment(void* ctx, const Dynamics* d, const EventFn* ev, i
     int fired = -1;
     double tau_fired = tau_limit;
     long evals = 0;
+    TrigMemo memo = {.tau = NAN};
     res->extremum_count = 0;
     for (int k = 0; k < nev && fired < 0; k++) {
         gform_init(&m, &ev[k], &gf[k]);
@@ -788,7 +844,7 @@ MoleStatus mole_exact_segment(void* ctx, const Dynamics* d, const EventFn* ev, i
         if (how[k] == KNOWN) {
             if (ev[k].extremum && res->extremum_count < MAX_EXTREMA) {
                 /* an extremum: -g rises from it to the next one */
-                modal_state(&m, next[k], res->extremum_y[res->extremum_count++]);
+                res->extremum_v2[res->extremum_count++] = modal_velocity(&m, next[k], 2);
                 gform_negate(&gf[k]);
                 sn[k].A = -sn[k].A, sn[k].B = -sn[k].B;
                 sn[k].psi += sn[k].psi > 0 ? -MOLE_PI : MOLE_PI;
@@ -828,7 +884,7 @@ MoleStatus mole_exact_segment(void* ctx, const Dynamics* d, const EventFn* ev, i
                 return mole_error(err, MOLE_ERR_DIVERGED,
                                   "the event locator did not converge near t = %.9g s",
                                   t0 + next[k]);
-            gform_eval(&m, &gf[k], next[k], v);
+            gform_eval_memo(&m, &gf[k], next[k], v, &memo);
             h = v[0] <= v[3] ? 0.0 : safe_step(v[0], v[1], gf[k].L2);
             root = !(h > 4e-16 * (1.0 + next[k]));
             if (!root) {
@@ -841,7 +897,7 @@ MoleStatus mole_exact_segment(void* ctx, const Dynamics* d, const EventFn* ev, i
             continue;
         /* a root (or a tangency at the noise floor, as good as one) */
         if (ev[k].extremum && res->extremum_count < MAX_EXTREMA) {
-            modal_state(&m, next[k], res->extremum_y[res->extremum_count++]);
+            res->extremum_v2[res->extremum_count++] = modal_velocity(&m, next[k], 2);
             gform_negate(&gf[k]);
             for (int i = 0; i < 3; i++)
                 v[i] = -v[i];
@@ -857,12 +913,12 @@ MoleStatus mole_exact_segment(void* ctx, const Dynamics* d, const EventFn* ev, i
     res->fired = fired;
     res->t = t0 + tau_fired;
     res->steps = evals;
-    modal_state(&m, tau_fired, res->y);
+    modal_state(&m, tau_fired, &memo, res->y);
     if (traj) {
         double ys[Y_N];
         for (double ts = mole_traj_next_time(traj); ts < res->t && traj->count < traj->capacity;
              ts = mole_traj_next_time(traj)) {
-            modal_state(&m, ts - t0, ys);
+            modal_state(&m, ts - t0, NULL, ys);
             mole_traj_push(traj, ts, ys, NULL);
         }
     }

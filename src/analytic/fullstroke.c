@@ -543,7 +543,7 @@ MoleStatus mole_fullstroke_run(const MoleParams* p, SegmentSolver solve, void* c
         led.damping += seg.damping;
         for (int i = 0; i < seg.extremum_count; i++) {
             if (s.vmax_sign > 0 && !isnan(out->first_impact))
-                vmax = fmax(vmax, fabs(seg.extremum_y[i][Y_V2]));
+                vmax = fmax(vmax, fabs(seg.extremum_v2[i]));
             s.vmax_sign = -s.vmax_sign;
         }
         bool sliding = s.housing == HOUSING_SLIDING;

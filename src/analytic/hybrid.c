@@ -273,7 +273,7 @@ MoleStatus mole_hybrid_run(const MoleParams* p, SegmentSolver solve, void* ctx,
         /* speed extrema the solver passed without stopping: maxima and minima alternate */
         for (int i = 0; i < seg.extremum_count; i++) {
             if (r.vmax_sign > 0)
-                vmax = fmax(vmax, fabs(seg.extremum_y[i][Y_V2]));
+                vmax = fmax(vmax, fabs(seg.extremum_v2[i]));
             r.vmax_sign = -r.vmax_sign;
         }
         t = seg.t;
