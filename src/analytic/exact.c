@@ -42,6 +42,7 @@ typedef struct Modal {
     double off[3];
     bool act[3];
     bool tied; /* some body moves with another's group */
+    bool all_free; /* every body active and untied: an event's terms are all modal */
 } Modal;
 
 /* g(tau) = p0 + p1 tau + p2 tau^2 + sum_k A_k cos + B_k sin */
@@ -49,7 +50,7 @@ typedef struct GForm {
     double p0, p1, p2;
     double A[3], B[3];
     double R[3];        /* sqrt(A^2 + B^2) */
-    double L2, L3, L4;  /* bounds on |g''|, |g'''| and |g''''| */
+    double L2;          /* bound on |g''| (gform_bound: on |g'''| and |g''''|) */
     double scale;       /* magnitude of the terms, for the noise floor */
     int osc[3], nosc;   /* the oscillating modes with a term in g (A or B non-zero) */
     /* increment form (g starts at zero): g = g0 + g1 tau + p2 tau^2 + sum_k A_k (cos - 1) +
@@ -158,6 +159,7 @@ static bool modal_init(ExactCache* cache, const Dynamics* d, const double y0[Y_N
     int n = m->n;
     bool tied = d->follow[0] || d->follow[1] || d->follow[2];
     m->tied = tied;
+    m->all_free = n == 3;
     double sq[3], A[3][3] = {{0}}, Fe[3], Kr[3][3];
     for (int i = 0; i < n; i++) {
         int bi = m->dof[i];
@@ -214,6 +216,7 @@ static bool modal_init(ExactCache* cache, const Dynamics* d, const double y0[Y_N
         }
         lmax = fmax(lmax, kmax / mmin);
     }
+    memset(m->T, 0, sizeof m->T); /* the columns of missing modes stay zero (gform_init) */
     for (int k = 0; k < n; k++) {
         double eta = 0, deta = 0, load = 0;
         for (int i = 0; i < n; i++) {
@@ -237,11 +240,12 @@ static bool modal_init(ExactCache* cache, const Dynamics* d, const double y0[Y_N
             m->C[k] = eta - m->P[k];
             m->S[k] = deta / w;
         }
-        bool finite = isfinite(m->P[k]) && isfinite(m->C[k]) && isfinite(m->S[k]) &&
-                      isfinite(m->omega[k]);
+        /* all finite, without a branch each: x - x is 0 for a finite x, NaN otherwise */
+        double nf = (m->P[k] - m->P[k]) + (m->C[k] - m->C[k]) + (m->S[k] - m->S[k]) +
+                    (m->omega[k] - m->omega[k]);
         for (int i = 0; i < n; i++)
-            finite = finite && isfinite(m->T[i][k]);
-        if (!finite)
+            nf += m->T[i][k] - m->T[i][k];
+        if (!(nf == 0.0))
             return false;
     }
     return true;
@@ -335,7 +339,7 @@ static void gform_init(const Modal* m, const EventFn* ev, GForm* g)
 {
     g->p0 = ev->c;
     g->p1 = g->p2 = 0.0;
-    g->L2 = g->L3 = g->L4 = 0.0;
+    g->L2 = 0.0;
     g->scale = fabs(ev->c);
     g->nosc = 0;
     g->increment = false;
@@ -344,35 +348,47 @@ static void gform_init(const Modal* m, const EventFn* ev, GForm* g)
      * are left out (an event names one to four of the six): they would add exact zeros. */
     double ax[3], av[3];
     int rx[3], rv[3], nx = 0, nv = 0;
-    for (int pass = 0; pass < (m->tied ? 2 : 1); pass++) {
-        for (int b = 0; b < 3; b++) {
-            if (!m->act[b] || (m->rep[b] != b) != (pass == 1))
+    for (int b = 0; b < 3; b++) {
+        if (!m->act[b] || m->rep[b] != b)
+            continue;
+        if (ev->a[b] != 0.0)
+            ax[nx] = ev->a[b], rx[nx++] = m->idx[b];
+        if (ev->a[3 + b] != 0.0)
+            av[nv] = ev->a[3 + b], rv[nv++] = m->idx[b];
+    }
+    if (!m->all_free) {
+        for (int b = 0; m->tied && b < 3; b++) {
+            if (!m->act[b] || m->rep[b] == b)
                 continue;
             if (ev->a[b] != 0.0)
                 ax[nx] = ev->a[b], rx[nx++] = m->idx[b];
             if (ev->a[3 + b] != 0.0)
                 av[nv] = ev->a[3 + b], rv[nv++] = m->idx[b];
         }
-    }
-    for (int j = 0; j < Y_N; j++) {
-        if (ev->a[j] == 0.0)
-            continue;
-        if (!m->act[j % 3]) {
-            g->p0 += ev->a[j] * m->y0[j];
-            g->scale += fabs(ev->a[j] * m->y0[j]);
-        } else if (j < 3 && m->rep[j] != j) {
-            g->p0 += ev->a[j] * m->off[j]; /* a tied body: its carrier plus the offset */
-            g->scale += fabs(ev->a[j] * m->off[j]);
+        for (int j = 0; j < Y_N; j++) {
+            if (ev->a[j] == 0.0)
+                continue;
+            if (!m->act[j % 3]) {
+                g->p0 += ev->a[j] * m->y0[j];
+                g->scale += fabs(ev->a[j] * m->y0[j]);
+            } else if (j < 3 && m->rep[j] != j) {
+                g->p0 += ev->a[j] * m->off[j]; /* a tied body: its carrier plus the offset */
+                g->scale += fabs(ev->a[j] * m->off[j]);
+            }
         }
     }
+    /* every mode at once (T's unused columns are zero), each in the order above */
+    double alk[3] = {0, 0, 0}, bek[3] = {0, 0, 0};
+    for (int q = 0; q < nx; q++)
+        for (int k = 0; k < 3; k++)
+            alk[k] += ax[q] * m->T[rx[q]][k];
+    for (int q = 0; q < nv; q++)
+        for (int k = 0; k < 3; k++)
+            bek[k] += av[q] * m->T[rv[q]][k];
     for (int k = 0; k < 3; k++)
         g->A[k] = g->B[k] = g->R[k] = 0.0;
     for (int k = 0; k < m->n; k++) {
-        double al = 0, be = 0;
-        for (int q = 0; q < nx; q++)
-            al += ax[q] * m->T[rx[q]][k];
-        for (int q = 0; q < nv; q++)
-            be += av[q] * m->T[rv[q]][k];
+        double al = alk[k], be = bek[k];
         if (m->zero[k]) {
             g->p0 += al * m->P[k] + be * m->C[k];
             g->p1 += al * m->C[k] + be * m->S[k];
@@ -386,14 +402,26 @@ static void gform_init(const Modal* m, const EventFn* ev, GForm* g)
             double R = sqrt(g->A[k] * g->A[k] + g->B[k] * g->B[k]);
             g->R[k] = R;
             g->L2 += w * w * R;
-            g->L3 += w * w * w * R;
-            g->L4 += w * w * w * w * R;
             g->scale += fabs(al * m->P[k]) + R;
             if (g->A[k] != 0.0 || g->B[k] != 0.0)
                 g->osc[g->nosc++] = k;
         }
     }
     g->L2 += 2.0 * fabs(g->p2);
+}
+
+/* the bounds L3 >= |g'''| (order 3) and L4 >= |g''''| (order 4), summed as L2 is: only a
+ * step off a zero needs them */
+static double gform_bound(const Modal* m, const GForm* g, int order)
+{
+    double L = 0.0;
+    for (int k = 0; k < m->n; k++) {
+        if (m->zero[k])
+            continue;
+        double w = m->omega[k];
+        L += order == 3 ? w * w * w * g->R[k] : w * w * w * w * g->R[k];
+    }
+    return L;
 }
 
 /* switches g to the increment form: its start value and slope straight from the state */
@@ -545,7 +573,7 @@ static double gform_noise_fn(const void* m, const void* g, double tau)
 
 static double step_off_zero(const Modal* m, const GForm* g, const double v[4], bool leave)
 {
-    MoleMarchForm f = {g->p1, g->L2, g->L3, g->scale, gform_noise_fn, m, g};
+    MoleMarchForm f = {g->p1, g->L2, gform_bound(m, g, 3), g->scale, gform_noise_fn, m, g};
     return mole_march_step_off_zero(&f, v, leave);
 }
 
@@ -571,8 +599,8 @@ static double step_off_leave(const Modal* m, const GForm* g, const double v[4])
 {
     double D[4] = {v[0], v[1], v[2], gform_d3(m, g)};
     double noise[4] = {v[3], NOISE_REL * (fabs(g->p1) + sqrt(g->L2 * g->scale)),
-                       NOISE_REL * g->L2, NOISE_REL * g->L3};
-    double L[5] = {0, 0, g->L2, g->L3, g->L4};
+                       NOISE_REL * g->L2, NOISE_REL * gform_bound(m, g, 3)};
+    double L[5] = {0, 0, g->L2, gform_bound(m, g, 3), gform_bound(m, g, 4)};
     for (int n = 1; n <= 3; n++) {
         if (!(D[n] > noise[n])) {
             if (D[n] < -noise[n] * (LEAVE_REL / NOISE_REL))

@@ -107,7 +107,10 @@ static int build_events(const MoleParams* p, const Regime* r, const Dynamics* d,
                         TipEvent* tip_kind)
 {
     int n = 0;
-    memset(ev, 0, sizeof(EventFn) * MAX_EVENT_FNS);
+    /* the entries this regime's own events take (mole_tip_events clears its own) */
+    int own = r->spring_on + r->hammer_on +
+              (r->housing == HOUSING_STUCK ? 2 : r->dir != 0 ? 1 + r->post_impact : 0);
+    memset(ev, 0, sizeof(EventFn) * (size_t)own);
     if (r->spring_on) {
         /* free length reached: c - (x1 - x0) = 0 (eq. 1 fails, eq. 2 takes over) */
         ev[n].a[Y_X0] = 1, ev[n].a[Y_X1] = -1, ev[n].c = p->preload;
