@@ -206,7 +206,7 @@ static bool modal_init(ExactCache* cache, const Dynamics* d, const double y0[Y_N
      * the stiffness over the mass they came from */
     double lmax = 0.0;
     for (int k = 0; k < n; k++)
-        lmax = fmax(lmax, fabs(lambda[k]));
+        lmax = mole_max(fabs(lambda[k]), lmax); /* a NaN eigenvalue leaves lmax, as fmax */
     if (tied) {
         double kmax = 0.0, mmin = INFINITY;
         for (int b = 0; b < 3; b++) {
@@ -797,8 +797,9 @@ MoleStatus mole_exact_segment(void* ctx, const Dynamics* d, const EventFn* ev, i
                           d->mass[1], d->mass[2]);
     /* a phase w tau beyond 1e12 rad carries rounding of 1e-4 rad: the closed form (and any
      * engine) cannot resolve such a mode over the run, so refuse rather than guess */
+    double span = mole_max(tau_limit, 0.0);
     for (int k = 0; k < m.n; k++)
-        if (!m.zero[k] && !(m.omega[k] * fmax(tau_limit, 0.0) < 1e12))
+        if (!m.zero[k] && !(m.omega[k] * span < 1e12))
             return mole_error(err, MOLE_ERR_DIVERGED,
                               "a mode of %.3g rad/s cannot be resolved over %.3g s in double "
                               "precision (masses %g %g %g kg)", m.omega[k], tau_limit,
@@ -846,7 +847,7 @@ MoleStatus mole_exact_segment(void* ctx, const Dynamics* d, const EventFn* ev, i
         double h = v[0] > v[3] ? 0.0 : step_off_zero(&m, &gf[k], v, ev[k].leave_start);
         double wmax = 0.0;
         for (int j = 0; j < m.n; j++)
-            wmax = fmax(wmax, m.omega[j]);
+            wmax = mole_max(wmax, m.omega[j]);
         if (ev[k].leave_start && !(h * wmax >= 1e-6)) /* none, or a stall-sized start */
             h = fmax(h, step_off_leave(&m, &gf[k], v));
         if (h > 0 || v[0] > v[3]) {
