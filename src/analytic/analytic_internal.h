@@ -41,6 +41,10 @@ typedef struct EventFn {
     double a[Y_N];
     double c;
     bool extremum;
+    /* an extremum event whose driver takes the housing's velocity at every other extremum
+     * only (the speed maxima): the first one passed is a minimum, its velocity unneeded
+     * (a solver may report NAN there) */
+    bool first_unused;
     /* Smith's original tip damping in a force event: g += nl (x2 - nl_surface) v2 (rk45) */
     double nl, nl_surface;
     /* g is zero at the regime's start and physics moves it off (v2 = 0 as the housing starts
@@ -60,7 +64,8 @@ typedef struct SegmentResult {
     double damping;     /* J, the dashpots' work over the segment: the integral of v^T C v */
     int extremum_count; /* extremum events passed on the way, in time order */
     double extremum_v2[MAX_EXTREMA]; /* m/s, the housing's velocity at each (all a driver
-                                        takes from an extremum) */
+                                        takes from an extremum; NAN where the event's
+                                        first_unused says it is not needed) */
 } SegmentResult;
 
 /* integrates the regime from (t0, y0) until the first event or t_limit, pushing samples

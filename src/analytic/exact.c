@@ -301,6 +301,13 @@ static double modal_velocity(const Modal* m, double tau, int b)
     return v;
 }
 
+/* the housing's velocity at the i-th extremum of ev passed in this segment, NAN where ev
+ * says the driver does not take it */
+static double extremum_velocity(const Modal* m, const EventFn* ev, double tau, int i)
+{
+    return ev->first_unused == (i % 2 == 0) ? NAN : modal_velocity(m, tau, 2);
+}
+
 /* memo: nullable (modal_trig) */
 static void modal_state(const Modal* m, double tau, const TrigMemo* memo, double y[Y_N])
 {
@@ -873,7 +880,9 @@ MoleStatus mole_exact_segment(void* ctx, const Dynamics* d, const EventFn* ev, i
         if (how[k] == KNOWN) {
             if (ev[k].extremum && res->extremum_count < MAX_EXTREMA) {
                 /* an extremum: -g rises from it to the next one */
-                res->extremum_v2[res->extremum_count++] = modal_velocity(&m, next[k], 2);
+                res->extremum_v2[res->extremum_count] = extremum_velocity(&m, &ev[k], next[k],
+                                                                          res->extremum_count);
+                res->extremum_count++;
                 gform_negate(&gf[k]);
                 sn[k].A = -sn[k].A, sn[k].B = -sn[k].B;
                 sn[k].psi += sn[k].psi > 0 ? -MOLE_PI : MOLE_PI;
@@ -926,7 +935,9 @@ MoleStatus mole_exact_segment(void* ctx, const Dynamics* d, const EventFn* ev, i
             continue;
         /* a root (or a tangency at the noise floor, as good as one) */
         if (ev[k].extremum && res->extremum_count < MAX_EXTREMA) {
-            res->extremum_v2[res->extremum_count++] = modal_velocity(&m, next[k], 2);
+            res->extremum_v2[res->extremum_count] = extremum_velocity(&m, &ev[k], next[k],
+                                                                      res->extremum_count);
+            res->extremum_count++;
             gform_negate(&gf[k]);
             for (int i = 0; i < 3; i++)
                 v[i] = -v[i];

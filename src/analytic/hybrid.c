@@ -147,6 +147,7 @@ static int build_events(const MoleParams* p, const Regime* r, const Dynamics* d,
             ev[n].c = sg * c;
             housing_force_nl(d, sg, &ev[n]);
             ev[n].extremum = true;
+            ev[n].first_unused = r->vmax_sign < 0; /* the run below takes the maxima only */
             slot[n++] = SLOT_VMAX;
         }
     }
