@@ -536,11 +536,11 @@ static double safe_step(double g, double d1, double L2)
 
 /* the marcher's first step from tau = 0, where g is v (above its noise floor), as the loop of
  * mole_exact_segment takes it; 0 (the loop looks again and decides) when it is below the time's
- * resolution */
+ * resolution (4e-16 (1 + tau) there) */
 static double first_step(const GForm* g, const double v[4])
 {
     double h = safe_step(v[0], v[1], g->L2);
-    return h > 4e-16 * (1.0 + 0.0) ? h : 0.0;
+    return h > 4e-16 ? h : 0.0;
 }
 
 double mole_march_step_off_zero(const MoleMarchForm* g, const double v[4], bool leave)
