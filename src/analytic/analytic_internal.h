@@ -231,15 +231,18 @@ typedef struct MoleMarchForm {
  * leave_start */
 double mole_march_step_off_zero(const MoleMarchForm* g, const double v[4], bool leave);
 
-/* the closed-form solver's context: the eigen-decomposition of the last regime's mass-weighted
- * stiffness A (n x n), kept by A itself: regimes that differ only in their loads (a speed
- * extremum's restart, the housing sliding back before the release and forward after the
- * impact) share it; and the damped closed form's decompositions of recent regimes */
+/* the closed-form solver's context: the eigen-decompositions of the recent regimes'
+ * mass-weighted stiffness A (n x n), kept by A itself: regimes that differ only in their
+ * loads (a speed extremum's restart, the housing sliding back before the release and forward
+ * after the impact) or come back (the full stroke's spring letting go and re-engaging, the
+ * housing sticking and slipping) share them; and the damped closed form's decompositions */
+#define MOLE_EIGEN_CACHE 4
 typedef struct ExactCache {
-    bool valid;
-    int n;
-    double A[3][3];
-    double lambda[3], V[3][3];
+    int next; /* the entry the next new A takes */
+    bool valid[MOLE_EIGEN_CACHE];
+    int n[MOLE_EIGEN_CACHE];
+    double A[MOLE_EIGEN_CACHE][3][3];
+    double lambda[MOLE_EIGEN_CACHE][3], V[MOLE_EIGEN_CACHE][3][3];
     DampedCache damped;
 } ExactCache;
 

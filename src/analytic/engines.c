@@ -14,7 +14,9 @@ MoleStatus mole_analytic_run(const MoleParams* p, const MoleRunOptions* opt, Mol
     /* only the flags are cleared: the 5 KiB of damped decompositions are written before
      * they are read, and an undamped stroke (a few microseconds) never touches them */
     ExactCache cache;
-    cache.valid = false;
+    cache.next = 0;
+    for (int e = 0; e < MOLE_EIGEN_CACHE; e++)
+        cache.valid[e] = false;
     cache.damped.next = 0;
     for (int e = 0; e < MOLE_DAMPED_CACHE; e++)
         cache.damped.valid[e] = false;

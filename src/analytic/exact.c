@@ -119,23 +119,34 @@ void mole_sym_eigen(int n, const double Ain[3][3], double lambda[3], double V[3]
         jacobi(n, A, lambda, V);
 }
 
-/* the eigen-decomposition of A, reused when the last regime had the same A */
+/* the eigen-decomposition of A, reused when a recent regime had the same A (MOLE_EIGEN_CACHE) */
 static void eigen_cached(ExactCache* cache, int n, const double A[3][3], double lambda[3],
                          double V[3][3])
 {
-    if (cache && cache->valid && cache->n == n && memcmp(cache->A, A, sizeof cache->A) == 0) {
-        memcpy(lambda, cache->lambda, sizeof cache->lambda);
-        memcpy(V, cache->V, sizeof cache->V);
+    if (!cache) {
+        mole_sym_eigen(n, A, lambda, V);
         return;
     }
-    mole_sym_eigen(n, A, lambda, V);
-    if (cache) {
-        cache->n = n;
-        memcpy(cache->A, A, sizeof cache->A);
-        memcpy(cache->lambda, lambda, sizeof cache->lambda);
-        memcpy(cache->V, V, sizeof cache->V);
-        cache->valid = true;
+    /* the newest entries first: a regime met again is most often the last one. A is compared
+     * bit for bit; its first entry alone (an inlined 8-byte compare) turns most others away */
+    for (int age = 1; age <= MOLE_EIGEN_CACHE; age++) {
+        int e = cache->next - age < 0 ? cache->next - age + MOLE_EIGEN_CACHE : cache->next - age;
+        if (cache->valid[e] && cache->n[e] == n &&
+            memcmp(&cache->A[e][0][0], &A[0][0], sizeof(double)) == 0 &&
+            memcmp(cache->A[e], A, sizeof cache->A[e]) == 0) {
+            memcpy(lambda, cache->lambda[e], sizeof cache->lambda[e]);
+            memcpy(V, cache->V[e], sizeof cache->V[e]);
+            return;
+        }
     }
+    mole_sym_eigen(n, A, lambda, V);
+    int e = cache->next;
+    cache->next = (e + 1) % MOLE_EIGEN_CACHE;
+    cache->n[e] = n;
+    memcpy(cache->A[e], A, sizeof cache->A[e]);
+    memcpy(cache->lambda[e], lambda, sizeof cache->lambda[e]);
+    memcpy(cache->V[e], V, sizeof cache->V[e]);
+    cache->valid[e] = true;
 }
 
 /* false when the decomposition is not finite (a mass or stiffness so extreme that

@@ -13,7 +13,7 @@ static MoleStatus solve(Solver s, const Dynamics* d, const EventFn* ev, int nev,
                         const double y0[Y_N], double t_limit, SegmentResult* r)
 {
     MoleError err;
-    ExactCache cache = {.valid = false};
+    ExactCache cache = {.next = 0}; /* every entry invalid */
     Rk45Options o = {.rtol = 1e-10, .atol = 1e-13, .max_steps = 1000000};
     void* ctx = s == mole_exact_segment ? (void*)&cache : (void*)&o;
     return s(ctx, d, ev, nev, 0.0, y0, t_limit, NULL, r, &err);
