@@ -41,6 +41,10 @@ typedef struct EventFn {
     double a[Y_N];
     double c;
     bool extremum;
+    /* an extremum event whose driver takes the housing's velocity at every other extremum
+     * only (the speed maxima): the first one passed is a minimum, its velocity unneeded
+     * (a solver may report NAN there) */
+    bool first_unused;
     /* Smith's original tip damping in a force event: g += nl (x2 - nl_surface) v2 (rk45) */
     double nl, nl_surface;
     /* g is zero at the regime's start and physics moves it off (v2 = 0 as the housing starts
@@ -59,7 +63,9 @@ typedef struct SegmentResult {
     long steps;         /* integrator steps or marcher evaluations */
     double damping;     /* J, the dashpots' work over the segment: the integral of v^T C v */
     int extremum_count; /* extremum events passed on the way, in time order */
-    double extremum_y[MAX_EXTREMA][Y_N];
+    double extremum_v2[MAX_EXTREMA]; /* m/s, the housing's velocity at each (all a driver
+                                        takes from an extremum; NAN where the event's
+                                        first_unused says it is not needed) */
 } SegmentResult;
 
 /* integrates the regime from (t0, y0) until the first event or t_limit, pushing samples
@@ -225,15 +231,18 @@ typedef struct MoleMarchForm {
  * leave_start */
 double mole_march_step_off_zero(const MoleMarchForm* g, const double v[4], bool leave);
 
-/* the closed-form solver's context: the eigen-decomposition of the last regime's mass-weighted
- * stiffness A (n x n), kept by A itself: regimes that differ only in their loads (a speed
- * extremum's restart, the housing sliding back before the release and forward after the
- * impact) share it; and the damped closed form's decompositions of recent regimes */
+/* the closed-form solver's context: the eigen-decompositions of the recent regimes'
+ * mass-weighted stiffness A (n x n), kept by A itself: regimes that differ only in their
+ * loads (a speed extremum's restart, the housing sliding back before the release and forward
+ * after the impact) or come back (the full stroke's spring letting go and re-engaging, the
+ * housing sticking and slipping) share them; and the damped closed form's decompositions */
+#define MOLE_EIGEN_CACHE 4
 typedef struct ExactCache {
-    bool valid;
-    int n;
-    double A[3][3];
-    double lambda[3], V[3][3];
+    int next; /* the entry the next new A takes */
+    bool valid[MOLE_EIGEN_CACHE];
+    int n[MOLE_EIGEN_CACHE];
+    double A[MOLE_EIGEN_CACHE][3][3];
+    double lambda[MOLE_EIGEN_CACHE][3], V[MOLE_EIGEN_CACHE][3][3];
     DampedCache damped;
 } ExactCache;
 
