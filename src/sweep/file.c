@@ -143,6 +143,16 @@ static MoleStatus refuse(MoleError* err, const char* path, FileCheck c, const ch
                       path, id);
 }
 
+/* closes o's stream (when open) and frees its buffer */
+static void output_drop(SweepOutput* o)
+{
+    if (o->f)
+        fclose(o->f);
+    o->f = NULL;
+    free(o->buf);
+    o->buf = NULL;
+}
+
 int sweep_output_open(const char* path, const char* header, const MoleGrid* g, long lo, long hi,
                       SweepOutput* o, long* resume_at, MoleSweepSummary* sum, MoleError* err)
 {
@@ -200,6 +210,13 @@ int sweep_output_open(const char* path, const char* header, const MoleGrid* g, l
         o->fd = -1;
         return mole_error(err, MOLE_ERR_IO, "%s: %s", o->part, strerror(errno));
     }
+    /* rows go out in SWEEP_OUT_BUFFER writes, not stdio's 4 kB ones (700 write calls for the
+     * paper grid, in the process that also reads the workers' pipes) */
+    o->buf = malloc(SWEEP_OUT_BUFFER);
+    if (o->buf && setvbuf(o->f, o->buf, _IOFBF, SWEEP_OUT_BUFFER) != 0) {
+        free(o->buf);
+        o->buf = NULL;
+    }
     struct stat stt;
     long off = 0;
     char expect[8192];
@@ -221,13 +238,11 @@ int sweep_output_open(const char* path, const char* header, const MoleGrid* g, l
         MoleStatus st = c == FILE_MATCH ? scan_rows(&r, g, seed, lo, hi, &h, &off, err) : MOLE_OK;
         mole_csv_close(&r);
         if (c != FILE_MATCH) {
-            fclose(o->f);
-            o->f = NULL;
+            output_drop(o);
             return refuse(err, o->part, c, header);
         }
         if (st != MOLE_OK) {
-            fclose(o->f);
-            o->f = NULL;
+            output_drop(o);
             return st;
         }
         sweep_fold(sum, &h);
@@ -235,8 +250,7 @@ int sweep_output_open(const char* path, const char* header, const MoleGrid* g, l
         *resume_at = lo + h.rows;
     } else {
         if (ftruncate(o->fd, 0) != 0 || fseek(o->f, 0, SEEK_SET) != 0) {
-            fclose(o->f);
-            o->f = NULL;
+            output_drop(o);
             return mole_error(err, MOLE_ERR_IO, "%s: %s", o->part, strerror(errno));
         }
         fputs(expect, o->f);
@@ -245,8 +259,7 @@ int sweep_output_open(const char* path, const char* header, const MoleGrid* g, l
     }
     /* drop a row cut by the interruption; writing continues right after the last good row */
     if (fflush(o->f) != 0 || ftruncate(o->fd, off) != 0 || fseek(o->f, off, SEEK_SET) != 0) {
-        fclose(o->f);
-        o->f = NULL;
+        output_drop(o);
         return mole_error(err, MOLE_ERR_IO, "%s: cannot resume: %s", o->part, strerror(errno));
     }
     return 0;
@@ -256,15 +269,13 @@ MoleStatus sweep_output_commit(SweepOutput* o, const char* path, MoleError* err)
 {
     bool ok = fflush(o->f) == 0 && !ferror(o->f) && fsync(o->fd) == 0;
     if (ok && mole_atomic_check_target(path, err) != MOLE_OK) {
-        fclose(o->f);
-        o->f = NULL;
+        output_drop(o);
         return MOLE_ERR_IO;
     }
     /* rename while the lock is held, so no second writer opens the .part in between */
     ok = ok && rename(o->part, path) == 0;
     int e = errno;
-    fclose(o->f);
-    o->f = NULL;
+    output_drop(o);
     if (!ok)
         return mole_error(err, MOLE_ERR_IO, "%s: cannot finish: %s", path, strerror(e));
     return MOLE_OK;
@@ -272,11 +283,9 @@ MoleStatus sweep_output_commit(SweepOutput* o, const char* path, MoleError* err)
 
 void sweep_output_close(SweepOutput* o)
 {
-    if (o->f) {
+    if (o->f)
         fflush(o->f);
-        fclose(o->f);
-    }
-    o->f = NULL;
+    output_drop(o);
 }
 
 /* ---- the check of a row ------------------------------------------------------------------- */

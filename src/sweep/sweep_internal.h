@@ -48,6 +48,7 @@ typedef struct ChunkHead {
     int32_t pad;
     int64_t max_group, min_group; /* -1: no finished group in the chunk */
     double max_S, min_S;          /* m, as printed (parsed back from the row's text) */
+    int64_t chunk;                /* its index (forked workers: set by the worker) */
 } ChunkHead;
 
 /* everything a worker needs to compute rows; read-only after setup, so forked processes
@@ -127,8 +128,12 @@ void sweep_header_line(const MoleGrid* g, const MoleSweepOptions* opt, uint64_t 
 typedef struct SweepOutput {
     FILE* f;
     int fd;
+    char* buf; /* f's buffer, SWEEP_OUT_BUFFER bytes (NULL: stdio's own) */
     char part[4096];
 } SweepOutput;
+
+/* the output stream's buffer */
+#define SWEEP_OUT_BUFFER (256 * 1024)
 
 /* opens OUT for this command: 1 when OUT is already complete (summary filled), 0 when rows
  * from *resume_at on are to be written to o->f, < 0 (a MoleStatus) on refusal or error */
