@@ -24,6 +24,8 @@ MoleStatus sweep_sink_emit(SweepSink* s, const char* bytes, const ChunkHead* h, 
 {
     if (s->f && h->bytes > 0 && fwrite(bytes, 1, h->bytes, s->f) != h->bytes)
         return mole_error(err, MOLE_ERR_IO, "cannot write the sweep's rows: %s", strerror(errno));
+    if (s->out)
+        sweep_output_wrote(s->out, h->bytes);
     sweep_fold(s->sum, h);
     s->done += h->rows;
     if (s->opt->progress)
@@ -122,6 +124,7 @@ MoleStatus mole_sweep_run(const MoleGrid* g, const MoleSweepOptions* opt, MoleSw
     sum->jobs = jobs;
 
     SweepSink sink = {.f = opt->out ? o.f : opt->stream,
+                      .out = opt->out && rank == 0 ? &o : NULL,
                       .sum = sum,
                       .opt = opt,
                       .total = hi - lo,

@@ -1,8 +1,8 @@
 /* sweep: the resumable output file. Rows go to OUT.part under an advisory lock; its first line
  * carries the command's identity; a rerun of the same command checks every row already there
  * (against the grid) and continues after the last one; OUT appears, by rename, only complete. */
-/* lockf is XSI, beyond POSIX 2008 base */
-#define _DEFAULT_SOURCE 1
+/* lockf is XSI, beyond POSIX 2008 base; sync_file_range is Linux's (used only where defined) */
+#define _GNU_SOURCE 1
 
 #include "sweep_internal.h"
 
@@ -263,6 +263,22 @@ int sweep_output_open(const char* path, const char* header, const MoleGrid* g, l
         return mole_error(err, MOLE_ERR_IO, "%s: cannot resume: %s", o->part, strerror(errno));
     }
     return 0;
+}
+
+void sweep_output_wrote(SweepOutput* o, size_t bytes)
+{
+#ifdef SYNC_FILE_RANGE_WRITE
+    /* start the disk on what stdio has handed the kernel, every SWEEP_WRITEBACK bytes, so
+     * the fsync at the end waits for the last part only instead of the whole file (a
+     * failure here is the fsync's to report) */
+    o->unsynced += bytes;
+    if (o->unsynced >= SWEEP_WRITEBACK) {
+        sync_file_range(o->fd, 0, 0, SYNC_FILE_RANGE_WRITE);
+        o->unsynced = 0;
+    }
+#else
+    (void)o, (void)bytes;
+#endif
 }
 
 MoleStatus sweep_output_commit(SweepOutput* o, const char* path, MoleError* err)

@@ -129,6 +129,7 @@ typedef struct SweepOutput {
     FILE* f;
     int fd;
     char* buf; /* f's buffer, SWEEP_OUT_BUFFER bytes (NULL: stdio's own) */
+    size_t unsynced; /* bytes written since the last writeback was started */
     char part[4096];
 } SweepOutput;
 
@@ -139,6 +140,10 @@ typedef struct SweepOutput {
  * from *resume_at on are to be written to o->f, < 0 (a MoleStatus) on refusal or error */
 int sweep_output_open(const char* path, const char* header, const MoleGrid* g, long lo, long hi,
                       SweepOutput* o, long* resume_at, MoleSweepSummary* sum, MoleError* err);
+/* after `bytes` more of rows went to o->f: every SWEEP_WRITEBACK bytes, starts the disk
+ * writing them (where the system can; the commit's fsync still waits for all) */
+#define SWEEP_WRITEBACK (1024 * 1024)
+void sweep_output_wrote(SweepOutput* o, size_t bytes);
 /* makes the complete file appear under its name */
 MoleStatus sweep_output_commit(SweepOutput* o, const char* path, MoleError* err);
 /* closes without committing (the .part stays for a rerun) */
@@ -149,6 +154,7 @@ void sweep_output_close(SweepOutput* o);
 /* the writing process's end: the sink writes payloads, folds statistics and reports progress */
 typedef struct SweepSink {
     FILE* f; /* NULL: rows are dropped (summary only) */
+    SweepOutput* out; /* f's output file; NULL when f is a stream or NULL */
     MoleSweepSummary* sum;
     const MoleSweepOptions* opt;
     long total, done; /* groups of the run, groups written (this call + resumed) */

@@ -3,12 +3,14 @@
  * writes them in grid order, so the bytes do not depend on J or on who computed what; the
  * pipes' capacity bounds how far a child runs ahead, AHEAD_MAX how far this process does. */
 
-/* sysconf(_SC_NPROCESSORS_ONLN) is a glibc extension beyond POSIX 2008 */
-#define _DEFAULT_SOURCE 1
+/* sysconf(_SC_NPROCESSORS_ONLN) is a glibc extension beyond POSIX 2008; F_SETPIPE_SZ is
+ * Linux's (used only where defined) */
+#define _GNU_SOURCE 1
 
 #include "sweep_internal.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
 #include <stdatomic.h>
@@ -296,6 +298,12 @@ MoleStatus sweep_run_forked(const SweepCtx* ctx, int jobs, SweepSink* sink, Mole
             st = mole_error(err, MOLE_ERR_IO, "cannot create a pipe: %s", strerror(errno));
             break;
         }
+#ifdef F_SETPIPE_SZ
+        /* room for ~120 chunks of the paper grid instead of 7, so a worker runs on while this
+         * process is held up by the disk (a writeback or a full page cache); where refused,
+         * the default works, only with shorter runs ahead */
+        fcntl(p[1], F_SETPIPE_SZ, 1024 * 1024);
+#endif
         pid_t child = fork();
         if (child < 0) {
             close(p[0]), close(p[1]);
