@@ -140,9 +140,9 @@ static _Noreturn void worker_main(const SweepCtx* ctx, Claims* k, int fd)
 
 /* the writing process's view of one forked worker */
 typedef struct Worker {
-    pid_t pid;      /* -1: none, or ended and waited for */
-    int fd;         /* its pipe's read end; -1 once closed */
-    bool peeked;    /* head is its next chunk's; that chunk's rows are still in the pipe */
+    pid_t pid;   /* -1: none, or ended and waited for */
+    int fd;      /* its pipe's read end; -1 once closed */
+    bool peeked; /* head is its next chunk's; that chunk's rows are still in the pipe */
     ChunkHead head;
 } Worker;
 
@@ -242,8 +242,7 @@ static MoleStatus read_heads(const SweepCtx* ctx, Worker* wk, struct pollfd* pf,
     }
     if (poll(pf + 1, (nfds_t)(jobs - 1), wait ? -1 : 0) < 0) {
         if (errno != EINTR)
-            return mole_error(err, MOLE_ERR_IO, "cannot wait for the workers: %s",
-                              strerror(errno));
+            return mole_error(err, MOLE_ERR_IO, "cannot wait for the workers: %s", strerror(errno));
         return sweep_cancelled(ctx->opt) ? cancelled_at(ctx, next, err) : MOLE_OK;
     }
     size_t cap = (size_t)ctx->chunk * SWEEP_ROW_MAX;

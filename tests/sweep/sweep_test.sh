@@ -44,6 +44,14 @@ jobs)
     # stdout streaming is the same bytes as the file
     "$M" sweep --grid paper --jobs 2 >stdout.csv || fail "sweep to stdout"
     same j1.csv stdout.csv "--out vs stdout"
+    # more workers than cores: chunks arrive out of grid order from 15 children and are
+    # written in order; the summary (counts, max and min, folded in grid order) is the same
+    for j in 1 16; do
+        "$M" sweep --grid paper --jobs $j --json --out s$j.csv >s$j.json || fail "--jobs $j --json"
+        sed 's/"wall_s": [^,]*, //; s/"jobs": [0-9]*, //; s/"csv": "[^"]*"//' s$j.json >s$j.txt
+    done
+    same j1.csv s16.csv "--jobs 1 vs --jobs 16, paper grid"
+    same s1.txt s16.txt "--json summary, --jobs 1 vs 16"
     ;;
 resume)
     # deterministic: a .part cut at arbitrary bytes (mid-row, mid-header) resumes to the same
