@@ -154,7 +154,13 @@ static int bench_against(const char* before)
     snprintf(png, sizeof png, "%s/frames", dir);
     const char* bins[2] = {before, exe};
     enum { ROUNDS = 5 };
-    double stroke[2][ROUNDS], grid[2][ROUNDS], grid2[ROUNDS], ode[2][ROUNDS], frames[2][ROUNDS];
+    double stroke[2][ROUNDS], grid[2][ROUNDS], ode[2][ROUNDS], frames[2][ROUNDS];
+    /* the 1 -> 2 worker ratio: [0] onto the scratch folder's disk, [1] onto /dev/shm (no
+     * disk: the final fsync is free), when it exists */
+    double scale1[2][ROUNDS], scale2[2][ROUNDS];
+    char shm[] = "/dev/shm/molesim-bench-XXXXXX", shm_csv[64];
+    bool have_shm = mkdtemp(shm) != NULL;
+    snprintf(shm_csv, sizeof shm_csv, "%s/grid.csv", shm);
     double load0 = load_average();
     int nr = 0;
     for (int r = 0; r < ROUNDS; r++, nr++) {
@@ -178,10 +184,25 @@ static int bench_against(const char* before)
                 return CLI_EXIT_FAILED;
             }
         }
-        char* cmd_grid2[] = {exe, "sweep", "--grid", "paper", "--jobs", "2", "--out", csv, NULL};
-        unlink(csv);
-        grid2[r] = time_process(cmd_grid2);
-        unlink(csv);
+        /* 1 and 2 workers side by side, in turn first: a sweep's fsync also waits for what
+         * the runs before it left to the disk, so the two must follow the same work */
+        for (int where = 0; where < 1 + have_shm; where++) {
+            char* out = where ? shm_csv : csv;
+            char* cmd_j1[] = {exe, "sweep", "--grid", "paper", "--jobs", "1", "--out", out, NULL};
+            char* cmd_j2[] = {exe, "sweep", "--grid", "paper", "--jobs", "2", "--out", out, NULL};
+            for (int k = 0; k < 2; k++) {
+                bool two = (k == 0) == (r % 2 == 1);
+                unlink(out);
+                double t = time_process(two ? cmd_j2 : cmd_j1);
+                if (t < 0) {
+                    fprintf(stderr, "molesim: bench --against: the sweep on %d worker(s) failed\n",
+                            two ? 2 : 1);
+                    return CLI_EXIT_FAILED;
+                }
+                (two ? scale2 : scale1)[where][r] = t;
+            }
+            unlink(out);
+        }
     }
     printf("against %s (before) -- median of %d alternating rounds, %ld cores, load average %.1f "
            "-> %.1f\n",
@@ -189,8 +210,11 @@ static int bench_against(const char* before)
     print_pair("exact stroke, Table 3 maximum", stroke[0], stroke[1], nr, 1e6, "us",
                "(goal: after <= 2.0 us)");
     print_pair("paper grid, 1 worker", grid[0], grid[1], nr, 1.0, "s ", "(goal >= 1.8x)");
-    print_pair("paper grid, 1 -> 2 workers (after)", grid[1], grid2, nr, 1.0, "s ",
+    print_pair("paper grid, 1 -> 2 workers (after)", scale1[0], scale2[0], nr, 1.0, "s ",
                "(goal >= 1.85x, quiet machine)");
+    if (have_shm)
+        print_pair("1 -> 2 workers, CSV in /dev/shm", scale1[1], scale2[1], nr, 1.0, "s ",
+                   "(the workers' scaling without the fsync)");
     print_pair("ode stroke, run --json process", ode[0], ode[1], nr, 1e3, "ms",
                "(includes start-up)");
     print_pair("12 frames 1280x720 as PNG files", frames[0], frames[1], nr, 1.0, "s ",
@@ -200,6 +224,8 @@ static int bench_against(const char* before)
     snprintf(rm, sizeof rm, "%s", dir);
     char* cmd_rm[] = {"/bin/rm", "-rf", rm, NULL};
     time_process(cmd_rm);
+    if (have_shm)
+        rmdir(shm);
     return CLI_EXIT_OK;
 }
 
