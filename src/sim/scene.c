@@ -12,14 +12,14 @@
  *   it holds the housing while the push is below mu N and resists with exactly mu N while it
  *   slides (design.md 6: exact stick-slip in one LCP row).
  * - springs: explicit forces (see apply_springs for why not joint stops).
- * - impact: hammer against anvil through dSpaceCollide, the near callback and one contact
- *   joint with bounce e and no friction. */
+ * - impact: hammer against anvil through dCollide (collide()) and one contact joint with
+ *   bounce e and no friction. */
 #include "sim_testing.h"
 
 #include <math.h>
 #include <string.h>
 
-/* collision categories: only tube-bar and hammer-anvil pairs ever reach the near callback */
+/* collision categories: only the tube-bar and hammer-anvil pairs match (collision_pairs) */
 enum { CAT_BAR = 1, CAT_TUBE = 2, CAT_ANVIL = 4, CAT_HAMMER = 8, CAT_INNER = 16 };
 
 /* world ERP/CFM: a stiff but regular LCP. The bar's two end contacts give the same friction
@@ -61,15 +61,37 @@ static dBodyID make_body(dWorldID w, double mass, double radius, double length, 
     return b;
 }
 
-static dGeomID make_cylinder(dSpaceID space, dBodyID b, double radius, double length,
-                             double offset_x, unsigned long cat, unsigned long collide)
+static dGeomID make_cylinder(dBodyID b, double radius, double length, double offset_x,
+                             unsigned long cat, unsigned long collide)
 {
-    dGeomID g = dCreateCylinder(space, radius, length);
+    dGeomID g = dCreateCylinder(0, radius, length);
     dGeomSetBody(g, b);
     set_geom_axis_x(g, offset_x);
     dGeomSetCategoryBits(g, cat);
     dGeomSetCollideBits(g, collide);
     return g;
+}
+
+/* the pairs of geoms that can touch, as an ODE space pairs them: on different bodies, with
+ * one's category bits in the other's collide bits (tube-bar, hammer-anvil; the plug and the
+ * suppressor match nothing) */
+static void collision_pairs(OdeSim* s)
+{
+    dGeomID g[] = {s->tube, s->anvil, s->plug, s->supp_geom, s->hammer_geom, s->bar};
+    int n = (int)(sizeof g / sizeof g[0]);
+    s->pair_count = 0;
+    for (int i = 0; i < n; i++)
+        for (int j = i + 1; j < n; j++) {
+            dBodyID bi = dGeomGetBody(g[i]), bj = dGeomGetBody(g[j]);
+            if ((bi == bj && bi) || !((dGeomGetCategoryBits(g[i]) & dGeomGetCollideBits(g[j])) ||
+                                      (dGeomGetCategoryBits(g[j]) & dGeomGetCollideBits(g[i]))))
+                continue;
+            if (s->pair_count < SIM_PAIRS_MAX) {
+                s->pair[s->pair_count][0] = g[i];
+                s->pair[s->pair_count][1] = g[j];
+                s->pair_count++;
+            }
+        }
 }
 
 /* the housing's length for the gap: the testbed's 400 mm tube holds gaps up to 160 mm (the
@@ -122,7 +144,6 @@ MoleStatus ode_sim_init(OdeSim* s, const MoleParams* p, bool naive, MoleError* e
     s->threading = dThreadingAllocateSelfThreadedImplementation();
     dWorldSetStepThreadingImplementation(
         s->world, dThreadingImplementationGetFunctions(s->threading), s->threading);
-    s->space = dSimpleSpaceCreate(0);
     s->contact_group = dJointGroupCreate(0);
 
     /* housing resting on the bar: its lowest line half a surface layer below the bar's top,
@@ -136,30 +157,30 @@ MoleStatus ode_sim_init(OdeSim* s, const MoleParams* p, bool naive, MoleError* e
         make_body(s->world, p->M1, g->hammer_radius, g->hammer_length, centre[1], zc);
 
     dBodyID h = s->body[B_HOUSING];
-    s->tube =
-        make_cylinder(s->space, h, g->housing_radius, g->housing_length, 0, CAT_TUBE, CAT_BAR);
-    s->anvil =
-        make_cylinder(s->space, h, g->housing_inner_radius, g->anvil_thickness,
-                      0.5 * g->housing_length - 0.5 * g->anvil_thickness, CAT_ANVIL, CAT_HAMMER);
-    /* the plug and the suppressor touch nothing (collide bits 0, and no geom collides with
-     * CAT_INNER): they stay out of the space, so dSpaceCollide never computes their bounding
-     * boxes nor pairs them with the others each step (6 pairs of 4 geoms left of 15) */
-    s->plug = make_cylinder(0, h, g->housing_inner_radius, g->plug_thickness,
+    /* no space: collide() tests the pairs the bits allow itself (collision_pairs) */
+    s->tube = make_cylinder(h, g->housing_radius, g->housing_length, 0, CAT_TUBE, CAT_BAR);
+    s->anvil = make_cylinder(h, g->housing_inner_radius, g->anvil_thickness,
+                             0.5 * g->housing_length - 0.5 * g->anvil_thickness, CAT_ANVIL,
+                             CAT_HAMMER);
+    /* the plug and the suppressor touch nothing: collide bits 0, and no geom collides with
+     * CAT_INNER */
+    s->plug = make_cylinder(h, g->housing_inner_radius, g->plug_thickness,
                             -0.5 * g->housing_length + 0.5 * g->plug_thickness, CAT_INNER, 0);
-    s->supp_geom = make_cylinder(0, s->body[B_SUPP], g->suppressor_radius, g->suppressor_length,
-                                 0, CAT_INNER, 0);
-    s->hammer_geom = make_cylinder(s->space, s->body[B_HAMMER], g->hammer_radius, g->hammer_length,
-                                   0, CAT_HAMMER, CAT_ANVIL);
+    s->supp_geom = make_cylinder(s->body[B_SUPP], g->suppressor_radius, g->suppressor_length, 0,
+                                 CAT_INNER, 0);
+    s->hammer_geom = make_cylinder(s->body[B_HAMMER], g->hammer_radius, g->hammer_length, 0,
+                                   CAT_HAMMER, CAT_ANVIL);
     /* the bar: 4 m longer than the tube, top face at z = 0; it follows a housing that
      * travels far (follow_bar), so a stroke of any length stays on it */
     s->bar_length = BAR_LENGTH + g->housing_length - mole_geometry_hit1().housing_length;
     s->bar_x = 0;
-    s->bar = dCreateBox(s->space, s->bar_length, 0.1, 0.02);
+    s->bar = dCreateBox(0, s->bar_length, 0.1, 0.02);
     double weight = p->g * (p->M0 + p->M1 + p->M2);
     s->bar_cfm = weight > BAR_CFM_WEIGHT ? BAR_CFM * BAR_CFM_WEIGHT / weight : BAR_CFM;
     dGeomSetPosition(s->bar, 0, 0, -0.01);
     dGeomSetCategoryBits(s->bar, CAT_BAR);
     dGeomSetCollideBits(s->bar, CAT_TUBE);
+    collision_pairs(s);
 
     /* slider joints: suppressor and hammer keep the housing's axis and orientation */
     for (int i = 0; i < 2; i++) {
@@ -194,9 +215,9 @@ void ode_sim_deinit(OdeSim* s)
     if (!s->world)
         return;
     dJointGroupDestroy(s->contact_group);
-    dSpaceDestroy(s->space); /* destroys its geoms */
-    dGeomDestroy(s->plug);   /* the two outside the space */
-    dGeomDestroy(s->supp_geom);
+    dGeomID geoms[] = {s->tube, s->anvil, s->plug, s->supp_geom, s->hammer_geom, s->bar};
+    for (size_t i = 0; i < sizeof geoms / sizeof geoms[0]; i++)
+        dGeomDestroy(geoms[i]);
     dWorldSetStepThreadingImplementation(s->world, NULL, NULL);
     if (s->abandoned)
         ode_trap_keep(s->threading); /* its job list is mid-step: freeing it aborts */
@@ -258,12 +279,10 @@ double ode_sim_spring_energy(const OdeSim* s, const double x[3])
     return e;
 }
 
-/* the near callback: context through data (no file-scope state). Collects the contacts of
- * the two pairs the collide bits let through, in a fixed geom order so the normals point
- * from the bar into the housing and from the anvil into the hammer. */
-static void near_callback(void* data, dGeomID o1, dGeomID o2)
+/* the contacts of a pair whose bounding boxes overlap, in a fixed geom order so the
+ * normals point from the bar into the housing and from the anvil into the hammer */
+static void pair_contacts(OdeSim* s, dGeomID o1, dGeomID o2)
 {
-    OdeSim* s = data;
     dContactGeom cg[ANVIL_CONTACTS_MAX];
     if ((o1 == s->tube && o2 == s->bar) || (o1 == s->bar && o2 == s->tube)) {
         int n = dCollide(s->tube, s->bar, BAR_CONTACTS_MAX, cg, sizeof cg[0]);
@@ -570,7 +589,25 @@ static void follow_bar(OdeSim* s)
     }
 }
 
-/* the collision pass: bar contacts and the hammer-anvil contact of this step */
+/* ODE's test before it collides a pair in a space (collideAABBs in collision_space_internal.h
+ * of ODE 0.16): both geoms enabled and their bounding boxes not disjoint, compared as ODE
+ * compares them. Neither class here (cylinder, box) refines it with an AABBTest of its own,
+ * and none of our geoms is zero sized. */
+static bool pair_may_touch(dGeomID a, dGeomID b)
+{
+    if (!dGeomIsEnabled(a) || !dGeomIsEnabled(b))
+        return false;
+    dReal p[6], q[6];
+    dGeomGetAABB(a, p);
+    dGeomGetAABB(b, q);
+    return !(p[0] > q[1] || p[1] < q[0] || p[2] > q[3] || p[3] < q[2] || p[4] > q[5] ||
+             p[5] < q[4]);
+}
+
+/* the collision pass: bar contacts and the hammer-anvil contact of this step. ODE still
+ * collides every pair it would in a space, with the same collider and the same bounding-box
+ * test, in dCollide directly: a space's per-step bookkeeping (its dirty list, the pairing of
+ * every geom with every other) is the part left out */
 static void collide(OdeSim* s)
 {
     follow_bar(s);
@@ -578,7 +615,9 @@ static void collide(OdeSim* s)
     s->bar_depth = 0;
     s->anvil_found = false;
     s->anvil_depth = 0;
-    dSpaceCollide(s->space, s, near_callback);
+    for (int i = 0; i < s->pair_count; i++)
+        if (pair_may_touch(s->pair[i][0], s->pair[i][1]))
+            pair_contacts(s, s->pair[i][0], s->pair[i][1]);
 }
 
 /* the impact: the first step with a hammer-anvil contact is an impulse sub-step. The

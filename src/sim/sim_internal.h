@@ -14,6 +14,7 @@ enum { INNER_HS = 0, INNER_PLUG = 1 };
 
 #define BAR_CONTACTS_MAX 4   /* a lying cylinder on a box: ODE returns 2 (one per end) */
 #define ANVIL_CONTACTS_MAX 8 /* coaxial faces: ODE returns a ring of 8 */
+#define SIM_PAIRS_MAX 4      /* collidable geom pairs: tube-bar and hammer-anvil */
 
 /* surface layer and push-out cap (design.md 6: without them resting contacts launch bodies) */
 #define SIM_SURFACE_LAYER 1e-6   /* m */
@@ -61,7 +62,10 @@ typedef struct OdeSim {
     MoleGeometry geo;
     bool naive;
     dWorldID world;
-    dSpaceID space;
+    /* the geom pairs whose category and collide bits match (no ODE space: collide() tests
+     * them directly, by ODE's own rule) */
+    dGeomID pair[SIM_PAIRS_MAX][2];
+    int pair_count;
     dJointGroupID contact_group;
     dThreadingImplementationID threading;
     bool abandoned; /* a step ODE failed inside (trap.c): its threading cannot be freed */
@@ -71,7 +75,7 @@ typedef struct OdeSim {
     double bar_cfm;           /* m/N, CFM of the housing-bar contacts */
     dJointID slider[2]; /* suppressor and hammer on the housing's axis */
     dJointID motor;     /* regolith: world linear motor on the housing, NULL when N = 0 */
-    /* contacts found by the near callback in this step (joints are made from them once the
+    /* contacts found by the collision pass in this step (joints are made from them once the
      * step's length is known), with the joints' force feedback */
     int bar_count;
     dContactGeom bar_geom[BAR_CONTACTS_MAX];
