@@ -11,7 +11,7 @@ mole_test(test_ode_guards unit test_ode_guards.c ${CMAKE_SOURCE_DIR}/src/sim/ccd
 target_link_libraries(test_ode_guards PRIVATE mole_sim mole_analytic PkgConfig::ODE_T ${CMAKE_DL_LIBS})
 
 mole_test(test_ode_determinism regression test_ode_determinism.c)
-target_link_libraries(test_ode_determinism PRIVATE mole_sim)
+target_link_libraries(test_ode_determinism PRIVATE mole_sim Threads::Threads)
 
 # random groups across the sanity ranges (issue 13): a measurement, run on demand (README,
 # "The ODE engine across the sanity ranges"), not by ctest: 2000 groups take ~30 min

@@ -1,7 +1,9 @@
 /* regression: the ode engine is deterministic. The same stroke twice in one process, in two
- * forked workers at once, and through the molesim executable twice at once give identical
- * bytes (dWorldStep uses no random numbers; QuickStep would, design.md 6). */
+ * threads at once (each world has its own threading implementation, src/sim/threading.c;
+ * design.md 6), in two forked workers at once, and through the molesim executable twice at
+ * once give identical bytes (dWorldStep uses no random numbers; QuickStep would). */
 #define _POSIX_C_SOURCE 200809L
+#include <pthread.h>
 #include <stdlib.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -64,6 +66,27 @@ static void test_in_process(void)
     CHECK(first.len == second.len && memcmp(first.data, second.data, first.len) == 0);
 }
 
+static void* thread_stroke(void* b)
+{
+    stroke_bytes(b);
+    return NULL;
+}
+
+static void test_threads(void)
+{
+    pthread_t t[2];
+    bool started[2];
+    for (int w = 0; w < 2; w++)
+        started[w] = pthread_create(&t[w], NULL, thread_stroke, &child[w]) == 0;
+    for (int w = 0; w < 2; w++) {
+        CHECK(started[w]);
+        if (!started[w])
+            continue;
+        pthread_join(t[w], NULL);
+        CHECK(child[w].len == first.len && memcmp(child[w].data, first.data, first.len) == 0);
+    }
+}
+
 static void test_forked_workers(void)
 {
     int fds[2][2];
@@ -124,6 +147,7 @@ static void test_executable(void)
 int main(int argc, char** argv)
 {
     MOLE_RUN(test_in_process);
+    MOLE_RUN(test_threads);
     MOLE_RUN(test_forked_workers);
     MOLE_RUN(test_executable);
     return mole_test_exit();
