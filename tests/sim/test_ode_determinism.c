@@ -1,5 +1,5 @@
 /* regression: the ode engine is deterministic. The same stroke twice in one process, in two
- * threads at once (each world has its own threading implementation, src/sim/threading.c;
+ * threads at once (each world has its own threading implementation;
  * design.md 6), in two forked workers at once, and through the molesim executable twice at
  * once give identical bytes (dWorldStep uses no random numbers; QuickStep would). */
 #define _POSIX_C_SOURCE 200809L
