@@ -86,12 +86,12 @@ static void collision_pairs(OdeSim* s)
             if ((bi == bj && bi) || !((dGeomGetCategoryBits(g[i]) & dGeomGetCollideBits(g[j])) ||
                                       (dGeomGetCategoryBits(g[j]) & dGeomGetCollideBits(g[i]))))
                 continue;
-            if (s->pair_count < SIM_PAIRS_MAX) {
-                s->pair[s->pair_count][0] = g[i];
-                s->pair[s->pair_count][1] = g[j];
-                s->pair_count++;
-            }
+            MOLE_ASSERT(s->pair_count < SIM_PAIRS_MAX);
+            s->pair[s->pair_count][0] = g[i];
+            s->pair[s->pair_count][1] = g[j];
+            s->pair_count++;
         }
+    MOLE_ASSERT(s->pair_count == 2); /* tube-bar, hammer-anvil */
 }
 
 /* the housing's length for the gap: the testbed's 400 mm tube holds gaps up to 160 mm (the
