@@ -42,8 +42,10 @@ if(MOLE_FUZZ)
   target_link_options(mole_warnings INTERFACE -fsanitize=address,undefined)
 endif()
 if(MOLE_ASAN)
+  # the pattern fill makes a read of an uninitialised local fail at once (a wild pointer, a
+  # NaN) instead of passing on whatever the stack held
   target_compile_options(mole_warnings INTERFACE -fsanitize=address,undefined
-    -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+    -fno-sanitize-recover=undefined -fno-omit-frame-pointer -ftrivial-auto-var-init=pattern)
   target_link_options(mole_warnings INTERFACE -fsanitize=address,undefined)
 endif()
 
