@@ -7,6 +7,7 @@
  * key named. */
 #include <float.h>
 #include <stdio.h>
+#include <string.h>
 
 #include "analytic/analytic.h"
 #include "harness.h"
@@ -136,11 +137,46 @@ static void friction_corner(void)
     CHECK(engines_agree(&p, "mu = 0"));
 }
 
+/* strokes of nanometres inside the ranges (ode_groups' full draw, seed 2026, groups 47, 131,
+ * 159): with an atol of 1e-12 m, m/s the housing's speed after its slip began (1e-12 m/s)
+ * lay below the tolerance and rk45 stopped the stroke at the slip's start (exit 0, "stopped
+ * before the impact"); the default atol is now capped at 1e-9 min(c, G) and rk45 agrees with
+ * the exact engine: an impact and a stop at S = 6.85e-12 m, t_max twice */
+static void micro_strokes(void)
+{
+    static const char* const groups[][13] = {
+        {"M0=4.17047", "M1=1.11893e-05", "M2=6.8536e-09", "k0=4.64406", "k1=0.000487362",
+         "preload=9.25227e-05", "gap=1.27095e-06", "mu=2.27299e-10", "mu_s=2.27299e-10",
+         "N=1.08477e-05", "g=1.09508e-06", "e=0.76976", "t_max=0.0134717"},
+        {"M0=272.226", "M1=4.26559e-06", "M2=6.53361e-06", "k0=4.23263", "k1=0.00161359",
+         "preload=3.62044e-07", "gap=0.0489851", "mu=2.60388e-10", "mu_s=2.60388e-10",
+         "N=0.00366969", "g=0.00774705", "e=0.911302", "t_max=7.71324"},
+        {"M0=289.992", "M1=49.2047", "M2=1.82924e-06", "k0=6.35066e-05", "k1=0.0419858",
+         "preload=1.32521e-05", "gap=0.688364", "mu=3.4194e-09", "mu_s=3.4194e-09",
+         "N=0.00015495", "g=9.6137e-05", "e=0.428611", "t_max=15.0613"},
+    };
+    for (size_t i = 0; i < sizeof groups / sizeof groups[0]; i++) {
+        MoleParams p = mole_params_paper();
+        MoleError err = {{0}};
+        for (int k = 0; k < 13; k++) {
+            char key[16];
+            const char* eq = strchr(groups[i][k], '=');
+            snprintf(key, sizeof key, "%.*s", (int)(eq - groups[i][k]), groups[i][k]);
+            CHECK(mole_params_set(&p, key, eq + 1, &err) == MOLE_OK);
+        }
+        CHECK(mole_params_validate(&p, &err) == MOLE_OK);
+        char what[32];
+        snprintf(what, sizeof what, "micro stroke %zu", i);
+        CHECK(engines_agree(&p, what));
+    }
+}
+
 int main(int argc, char** argv)
 {
     MOLE_RUN(range_corners);
     MOLE_RUN(mass_floor_says_why);
     MOLE_RUN(mass_ratio_corner);
     MOLE_RUN(friction_corner);
+    MOLE_RUN(micro_strokes);
     return mole_test_exit();
 }

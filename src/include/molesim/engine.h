@@ -26,10 +26,14 @@ extern "C" {
 /* the rk45 engine's tolerances when none is given */
 #define MOLE_RK45_RTOL 1e-10
 #define MOLE_RK45_ATOL 1e-12 /* m */
+/* the default atol's cap, a fraction of the stroke's shortest travel min(c, G)
+ * (src/model/engine.c) */
+#define MOLE_RK45_ATOL_REL 1e-9
 
 typedef struct MoleRunOptions {
     double dt;            /* s, fixed step of the ODE engine; 0 = the engine's default */
-    double rtol, atol;    /* rk45 tolerances; 0 = defaults (MOLE_RK45_RTOL, MOLE_RK45_ATOL) */
+    double rtol, atol;    /* rk45 tolerances; 0 = defaults (MOLE_RK45_RTOL, MOLE_RK45_ATOL);
+                             the default atol is capped at MOLE_RK45_ATOL_REL min(c, G) */
     MoleTrajectory* traj; /* nullable recorder, not owned; receives samples of the stroke */
     /* nullable, not owned: where the stroke starts (a drive's next stroke); NULL is the paper's
      * release at rest with the soil's state {0, 0} */
