@@ -12,7 +12,7 @@ pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
 # the drawing code, as a static library the module and the render tests link (the tests get
 # core from the library they link as well); position independent, for the module
 # link OSMesa only, never libGL: with libGL first every GL call silently does nothing
-add_library(mole_render STATIC render.c mesh.c text.c files.c plot.c)
+add_library(mole_render STATIC render.c fxaa.c mesh.c text.c files.c plot.c)
 set_target_properties(mole_render PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(mole_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mole_render PUBLIC mole_build

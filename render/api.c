@@ -9,6 +9,7 @@ static const MoleRenderApi API = {
     .renderer_create = mole_renderer_create,
     .renderer_destroy = mole_renderer_destroy,
     .renderer_samples = mole_renderer_samples,
+    .renderer_antialias = mole_renderer_antialias,
     .renderer_gl_info = mole_renderer_gl_info,
     .render_frame = mole_render_frame,
     .text_width = mole_render_text_width,

@@ -1,8 +1,12 @@
-/* render: the OSMesa context, the multisampled framebuffer, the shaders and the draw.
+/* render: the OSMesa context, the framebuffers, the shaders and the draw.
  *
  * Mesa's OSMesa (llvmpipe) gives an OpenGL 4.5 core context with up to 4x MSAA. The default
- * framebuffer of OSMesa is not multisampled, so the frame is drawn into a multisampled FBO
- * and resolved by a blit into OSMesa's framebuffer, which is our memory; with OSMESA_Y_UP
+ * framebuffer of OSMesa is not multisampled, so under MSAA the frame is drawn into a
+ * multisampled FBO and resolved by a blit into OSMesa's framebuffer, which is our memory.
+ * Under FXAA (and with no anti-aliasing) the background and the 3-D scene go into a
+ * single-sample colour texture with a depth buffer; the FXAA pass (fxaa.c) filters that
+ * texture into OSMesa's framebuffer and only then is the overlay drawn on top, so text and
+ * thin lines are never filtered (lines get their own analytic coverage instead). With OSMESA_Y_UP
  * set to 0 its rows are top row first, so after glFinish the image is ready without
  * glReadPixels (whose rows would come bottom-up) or a flip. GL entry points are the ones libOSMesa
  * exports (GL_GLEXT_PROTOTYPES); linking libGL as well would route them to a GLX dispatch
@@ -25,10 +29,12 @@
 struct MoleRenderer {
     OSMesaContext ctx;
     int w, h, samples;
-    GLuint fbo_ms, rb_color_ms, rb_depth_ms; /* multisampled target */
-    GLuint prog3d, prog2d;
-    GLint u3_vp, u3_light, u3_view, u2_size, u2_atlas;
-    GLuint vao3d, vbo3d, vao2d, vbo2d;
+    MoleAntialias aa;
+    GLuint fbo_ms, rb_color_ms, rb_depth_ms; /* the 3-D target: multisampled under MSAA */
+    GLuint tex_scene;                        /* ... else its colour, a texture FXAA samples */
+    GLuint prog3d, prog2d, prog_flat, prog_fxaa;
+    GLint u3_vp, u3_light, u3_view, u2_size, u2_atlas, uflat_size, uf_scene, uf_rcp;
+    GLuint vao3d, vbo3d, vao2d, vbo2d, vao_empty;
     GLuint atlas_tex;
     Atlas* atlas;
     FloatBuf opaque, translucent, overlay, overlay_solid; /* vertices, reused across frames */
@@ -80,16 +86,31 @@ static const char VS2D[] =
     "  v_uv = a_uv; v_col = a_col;\n"
     "}\n";
 
-/* uv < 0 marks solid quads, so rectangles, lines and glyphs share one draw in order */
-static const char FS2D[] = "#version 330 core\n"
-                           "in vec2 v_uv;\n"
-                           "in vec4 v_col;\n"
-                           "uniform sampler2D u_atlas;\n"
-                           "out vec4 o_col;\n"
-                           "void main() {\n"
-                           "  float cover = v_uv.x < 0.0 ? 1.0 : texture(u_atlas, v_uv).r;\n"
-                           "  o_col = vec4(v_col.rgb, v_col.a * cover);\n"
-                           "}\n";
+/* uv.x = -1 marks solid quads, so rectangles, lines and glyphs share one draw in order. A line
+ * drawn without MSAA (FXAA mode) carries its own coverage: uv.x = -2 - its half width,
+ * uv.y the signed distance from its centre line in px (the quad is 1 px wider each side), and
+ * a pixel is covered by the part of its 1-px box the line overlaps (a box filter, as MSAA's
+ * samples approximate it) */
+static const char FS2D[] =
+    "#version 330 core\n"
+    "in vec2 v_uv;\n"
+    "in vec4 v_col;\n"
+    "uniform sampler2D u_atlas;\n"
+    "out vec4 o_col;\n"
+    "void main() {\n"
+    "  float hw = -2.0 - v_uv.x, d = abs(v_uv.y);\n"
+    "  float cover = v_uv.x < -1.5  ? clamp(min(d + 0.5, hw) - max(d - 0.5, -hw), 0.0, 1.0)\n"
+    "                : v_uv.x < 0.0 ? 1.0 : texture(u_atlas, v_uv).r;\n"
+    "  o_col = vec4(v_col.rgb, v_col.a * cover);\n"
+    "}\n";
+
+/* the background gradient: colour only. FS2D's branches would cost it a texture fetch and the
+ * coverage per pixel (llvmpipe runs both sides of a branch), over the whole frame */
+static const char FS2D_FLAT[] = "#version 330 core\n"
+                                "in vec2 v_uv;\n"
+                                "in vec4 v_col;\n"
+                                "out vec4 o_col;\n"
+                                "void main() { o_col = v_col; }\n";
 
 static GLuint compile(GLenum kind, const char* src, MoleError* err)
 {
@@ -163,24 +184,40 @@ static void make_vao(GLuint* vao, GLuint* vbo, const int* sizes, int count)
     glBindVertexArray(0);
 }
 
+/* the 3-D target: a multisampled colour renderbuffer under MSAA, else a single-sample colour
+ * texture (bilinear, for the FXAA pass's fetches between pixels); a depth buffer alike */
 static bool make_targets(MoleRenderer* r, MoleError* err)
 {
-    glGenRenderbuffers(1, &r->rb_color_ms);
-    glBindRenderbuffer(GL_RENDERBUFFER, r->rb_color_ms);
-    glRenderbufferStorageMultisample(GL_RENDERBUFFER, r->samples, GL_RGBA8, r->w, r->h);
-    glGenRenderbuffers(1, &r->rb_depth_ms);
-    glBindRenderbuffer(GL_RENDERBUFFER, r->rb_depth_ms);
-    glRenderbufferStorageMultisample(GL_RENDERBUFFER, r->samples, GL_DEPTH_COMPONENT24, r->w, r->h);
+    bool ms = r->aa == MOLE_AA_MSAA;
     glGenFramebuffers(1, &r->fbo_ms);
     glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_ms);
-    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER,
-                              r->rb_color_ms);
+    if (ms) {
+        glGenRenderbuffers(1, &r->rb_color_ms);
+        glBindRenderbuffer(GL_RENDERBUFFER, r->rb_color_ms);
+        glRenderbufferStorageMultisample(GL_RENDERBUFFER, r->samples, GL_RGBA8, r->w, r->h);
+        glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER,
+                                  r->rb_color_ms);
+    } else {
+        glGenTextures(1, &r->tex_scene);
+        glBindTexture(GL_TEXTURE_2D, r->tex_scene);
+        glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, r->w, r->h, 0, GL_RGBA, GL_UNSIGNED_BYTE, NULL);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+        glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, r->tex_scene,
+                               0);
+    }
+    glGenRenderbuffers(1, &r->rb_depth_ms);
+    glBindRenderbuffer(GL_RENDERBUFFER, r->rb_depth_ms);
+    glRenderbufferStorageMultisample(GL_RENDERBUFFER, ms ? r->samples : 0, GL_DEPTH_COMPONENT24,
+                                     r->w, r->h);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, r->rb_depth_ms);
-    GLenum ms = glCheckFramebufferStatus(GL_FRAMEBUFFER);
-    if (ms != GL_FRAMEBUFFER_COMPLETE) {
+    GLenum st = glCheckFramebufferStatus(GL_FRAMEBUFFER);
+    if (st != GL_FRAMEBUFFER_COMPLETE) {
         mole_error(err, MOLE_ERR_UNSUPPORTED,
-                   "OpenGL framebuffer %dx%d with %d samples is incomplete (0x%x)", r->w, r->h,
-                   r->samples, ms);
+                   "OpenGL framebuffer %dx%d (%s, %d samples) is incomplete (status 0x%x)", r->w,
+                   r->h, mole_antialias_name(r->aa), ms ? r->samples : 1, st);
         return false;
     }
     return true;
@@ -189,7 +226,12 @@ static bool make_targets(MoleRenderer* r, MoleError* err)
 MoleRendererDef mole_renderer_default(void)
 {
     MoleRendererDef d = {
-        .width = 1280, .height = 720, .samples = 4, .font_path = NULL, .bold_font_path = NULL};
+        .width = 1280,
+        .height = 720,
+        .antialias = MOLE_AA_FXAA,
+        .samples = 4,
+        .font_path = NULL,
+        .bold_font_path = NULL};
     return d;
 }
 
@@ -200,12 +242,18 @@ MoleRenderer* mole_renderer_create(const MoleRendererDef* def, MoleError* err)
                    def->width, def->height);
         return NULL;
     }
+    if (def->antialias != MOLE_AA_MSAA && def->antialias != MOLE_AA_FXAA &&
+        def->antialias != MOLE_AA_NONE) {
+        mole_error(err, MOLE_ERR_INVALID, "anti-aliasing mode %d is none of msaa, fxaa, none",
+                   (int)def->antialias);
+        return NULL;
+    }
     MoleRenderer* r = calloc(1, sizeof *r);
     if (!r) {
         mole_error(err, MOLE_ERR_IO, "out of memory for the renderer");
         return NULL;
     }
-    r->w = def->width, r->h = def->height;
+    r->w = def->width, r->h = def->height, r->aa = def->antialias;
     r->image = malloc((size_t)r->w * (size_t)r->h * 4);
     r->atlas =
         r->image ? atlas_create(def->font_path ? def->font_path : DEFAULT_FONT,
@@ -241,7 +289,7 @@ MoleRenderer* mole_renderer_create(const MoleRendererDef* def, MoleError* err)
     /* MSAA: as many samples as asked, no more than the driver's limit (llvmpipe: 4) */
     GLint max_samples = 0;
     glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
-    r->samples = def->samples < 0 ? 0 : def->samples;
+    r->samples = def->samples < 0 || r->aa != MOLE_AA_MSAA ? 0 : def->samples;
     if (r->samples > max_samples)
         r->samples = max_samples;
     if (!make_targets(r, err)) {
@@ -250,7 +298,9 @@ MoleRenderer* mole_renderer_create(const MoleRendererDef* def, MoleError* err)
     }
     r->prog3d = link(VS3D, FS3D, err);
     r->prog2d = r->prog3d ? link(VS2D, FS2D, err) : 0;
-    if (!r->prog2d) {
+    r->prog_flat = r->prog2d ? link(VS2D, FS2D_FLAT, err) : 0;
+    r->prog_fxaa = r->prog_flat && r->aa == MOLE_AA_FXAA ? link(MOLE_FXAA_VS, MOLE_FXAA_FS, err) : 0;
+    if (!r->prog_flat || (r->aa == MOLE_AA_FXAA && !r->prog_fxaa)) {
         mole_renderer_destroy(r);
         return NULL;
     }
@@ -259,6 +309,12 @@ MoleRenderer* mole_renderer_create(const MoleRendererDef* def, MoleError* err)
     r->u3_view = glGetUniformLocation(r->prog3d, "u_view");
     r->u2_size = glGetUniformLocation(r->prog2d, "u_size");
     r->u2_atlas = glGetUniformLocation(r->prog2d, "u_atlas");
+    r->uflat_size = glGetUniformLocation(r->prog_flat, "u_size");
+    if (r->prog_fxaa) {
+        r->uf_scene = glGetUniformLocation(r->prog_fxaa, "u_scene");
+        r->uf_rcp = glGetUniformLocation(r->prog_fxaa, "u_rcp");
+    }
+    glGenVertexArrays(1, &r->vao_empty); /* the fullscreen triangle reads no attributes */
     make_vao(&r->vao3d, &r->vbo3d, (const int[]){3, 3, 4}, 3);
     make_vao(&r->vao2d, &r->vbo2d, (const int[]){2, 2, 4}, 3);
     glGenTextures(1, &r->atlas_tex);
@@ -286,10 +342,12 @@ void mole_renderer_destroy(MoleRenderer* r)
     if (r->ctx) {
         /* GL objects go with the context; make it current so deletion reaches it */
         make_current(r);
-        glDeleteTextures(1, &r->atlas_tex);
+        glDeleteTextures(1, &r->atlas_tex), glDeleteTextures(1, &r->tex_scene);
         glDeleteBuffers(1, &r->vbo3d), glDeleteBuffers(1, &r->vbo2d);
         glDeleteVertexArrays(1, &r->vao3d), glDeleteVertexArrays(1, &r->vao2d);
-        glDeleteProgram(r->prog3d), glDeleteProgram(r->prog2d);
+        glDeleteVertexArrays(1, &r->vao_empty);
+        glDeleteProgram(r->prog3d), glDeleteProgram(r->prog2d), glDeleteProgram(r->prog_flat);
+        glDeleteProgram(r->prog_fxaa);
         glDeleteFramebuffers(1, &r->fbo_ms);
         glDeleteRenderbuffers(1, &r->rb_color_ms), glDeleteRenderbuffers(1, &r->rb_depth_ms);
         OSMesaDestroyContext(r->ctx);
@@ -312,6 +370,10 @@ int mole_renderer_height(const MoleRenderer* r)
 int mole_renderer_samples(const MoleRenderer* r)
 {
     return r->samples;
+}
+MoleAntialias mole_renderer_antialias(const MoleRenderer* r)
+{
+    return r->aa;
 }
 const char* mole_renderer_gl_info(const MoleRenderer* r)
 {
@@ -369,15 +431,20 @@ static bool rect2(FloatBuf* b, double x, double y, double w, double h, MoleRgba 
     return quad2(b, xs, ys, NULL, c);
 }
 
-static bool line2(FloatBuf* b, const MoleRenderLine* l)
+/* a line as a quad along it; with coverage (no MSAA) the quad reaches 1 px further each side
+ * and carries each corner's distance from the centre line for FS2D's box filter */
+static bool line2(FloatBuf* b, const MoleRenderLine* l, bool coverage)
 {
     double dx = l->x1 - l->x0, dy = l->y1 - l->y0, n = sqrt(dx * dx + dy * dy);
     if (!(n > 0))
         return true;
-    double hx = -dy / n * 0.5 * l->width, hy = dx / n * 0.5 * l->width;
+    double half = 0.5 * l->width, reach = coverage ? half + 1.0 : half;
+    double hx = -dy / n * reach, hy = dx / n * reach;
     double xs[4] = {l->x0 + hx, l->x1 + hx, l->x1 - hx, l->x0 - hx};
     double ys[4] = {l->y0 + hy, l->y1 + hy, l->y1 - hy, l->y0 - hy};
-    return quad2(b, xs, ys, NULL, l->color);
+    float u = (float)(-2.0 - half), v = (float)reach;
+    float uv[8] = {u, v, u, v, u, -v, u, -v};
+    return quad2(b, xs, ys, coverage ? uv : NULL, l->color);
 }
 
 static const GlyphSet* text_set(MoleRenderer* r, double size, bool bold)
@@ -474,6 +541,50 @@ static bool append(FloatBuf* dst, const FloatBuf* src)
     return true;
 }
 
+/* how far FXAA reads from a pixel it filters: the neighbours and the search along an edge
+ * (fxaa.c's steps add up to 26.5 px), rounded up */
+#define FXAA_REACH 32
+
+/* the bounding box of the 3-D scene's vertices in window pixels (x0, y0, x1, y1, GL's rows
+ * counted from the bottom), rounded outwards; orthographic, so no division by w */
+static void scene_box(const FloatBuf* b, const float m[16], int w, int h, int box[4])
+{
+    float lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+    for (size_t i = 0; i + VERT3D_FLOATS <= b->count; i += VERT3D_FLOATS) {
+        const float* p = b->data + i;
+        for (int k = 0; k < 2; k++) {
+            float c = m[k] * p[0] + m[4 + k] * p[1] + m[8 + k] * p[2] + m[12 + k];
+            lo[k] = fminf(lo[k], c), hi[k] = fmaxf(hi[k], c);
+        }
+    }
+    box[0] = (int)floor(0.5 * (lo[0] + 1.0) * w), box[1] = (int)floor(0.5 * (lo[1] + 1.0) * h);
+    box[2] = (int)ceil(0.5 * (hi[0] + 1.0) * w), box[3] = (int)ceil(0.5 * (hi[1] + 1.0) * h);
+}
+
+/* the scissor over box grown by margin px, within the image */
+static void scissor_around(const int box[4], int margin, int w, int h)
+{
+    int x0 = box[0] - margin, y0 = box[1] - margin, x1 = box[2] + margin, y1 = box[3] + margin;
+    x0 = x0 < 0 ? 0 : x0, y0 = y0 < 0 ? 0 : y0;
+    x1 = x1 > w ? w : x1, y1 = y1 > h ? h : y1;
+    glScissor(x0, y0, x1 > x0 ? x1 - x0 : 0, y1 > y0 ? y1 - y0 : 0);
+}
+
+/* the frame's background in the bound framebuffer: a flat one is a clear, which llvmpipe
+ * does per tile at almost no cost; a gradient is the 2-D buffer's first quad (a shaded pass).
+ * Depth is cleared too, before anything writes it. */
+static void background(const MoleRenderer* r, const MoleRenderFrame* f)
+{
+    MoleRgba bt = f->background_top, bb = f->background_bottom;
+    glClearColor(bb.r, bb.g, bb.b, 1.0f);
+    glClearDepth(1.0);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    if (!(bt.r == bb.r && bt.g == bb.g && bt.b == bb.b)) {
+        glUseProgram(r->prog_flat);
+        draw_range(r->vao2d, 0, 6 * VERT2D_FLOATS, VERT2D_FLOATS);
+    }
+}
+
 MoleStatus mole_render_frame(MoleRenderer* r, const MoleRenderFrame* f, uint8_t* rgba,
                              MoleError* err)
 {
@@ -510,7 +621,7 @@ MoleStatus mole_render_frame(MoleRenderer* r, const MoleRenderFrame* f, uint8_t*
         ok = rect2(f->rects[i].color.a >= 1.0f ? solid : o, f->rects[i].x, f->rects[i].y,
                    f->rects[i].w, f->rects[i].h, f->rects[i].color);
     for (int i = 0; ok && i < f->line_count; i++)
-        ok = line2(o, &f->lines[i]);
+        ok = line2(o, &f->lines[i], r->aa == MOLE_AA_FXAA);
     for (int i = 0; ok && i < f->text_count; i++)
         ok = text2(r, o, &f->texts[i]);
     size_t end_solid = solid->count, end_opaque = r->opaque.count;
@@ -528,7 +639,16 @@ MoleStatus mole_render_frame(MoleRenderer* r, const MoleRenderFrame* f, uint8_t*
                         GL_UNSIGNED_BYTE, pixels + (size_t)row0 * ATLAS_SIZE);
     }
 
-    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_ms);
+    bool ms = r->aa == MOLE_AA_MSAA;
+    float vp[16];
+    view_projection(&f->camera, r->w, r->h, vp);
+    /* without MSAA only the 3-D scene's box goes through the texture: the background
+     * elsewhere is drawn straight into the image, which saves a full-frame copy */
+    int box[4] = {0, 0, r->w, r->h};
+    bool scene = all3d->count > 0;
+    if (!ms && scene)
+        scene_box(all3d, vp, r->w, r->h, box);
+
     glViewport(0, 0, r->w, r->h);
     glDisable(GL_CULL_FACE);
     /* blending only where something is translucent: on llvmpipe a blended pixel is a
@@ -536,56 +656,86 @@ MoleStatus mole_render_frame(MoleRenderer* r, const MoleRenderFrame* f, uint8_t*
     glDisable(GL_BLEND);
     /* alpha accumulates to 1 so the image stays opaque under translucent items */
     glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
-    /* a flat background is a clear, which llvmpipe does per tile at almost no cost; a
-     * gradient is a full-screen quad (a shaded, multisampled pass) */
-    MoleRgba bt = f->background_top, bb = f->background_bottom;
-    bool flat = bt.r == bb.r && bt.g == bb.g && bt.b == bb.b;
-    glClearColor(bb.r, bb.g, bb.b, 1.0f);
-    glClearDepth(1.0);
-    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-
-    /* the background gradient through the overlay program, before any depth is written */
     glDisable(GL_DEPTH_TEST);
+    glUseProgram(r->prog_flat);
+    glUniform2f(r->uflat_size, (float)r->w, (float)r->h);
     glUseProgram(r->prog2d);
     glUniform2f(r->u2_size, (float)r->w, (float)r->h);
     glUniform1i(r->u2_atlas, 0);
     glActiveTexture(GL_TEXTURE0);
     glBindTexture(GL_TEXTURE_2D, r->atlas_tex);
     upload(r->vao2d, r->vbo2d, all2d);
-    if (!flat)
-        draw_range(r->vao2d, 0, 6 * VERT2D_FLOATS, VERT2D_FLOATS);
+    if (!ms) {
+        glBindFramebuffer(GL_FRAMEBUFFER, 0);
+        background(r, f);
+    }
+    if (ms || scene) {
+        /* the 3-D target; without MSAA only the scene's box, with FXAA's reach around it */
+        glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_ms);
+        if (!ms) {
+            glEnable(GL_SCISSOR_TEST);
+            scissor_around(box, FXAA_REACH, r->w, r->h);
+        }
+        background(r, f);
 
-    /* the 3-D scene: opaque shapes, then translucent ones blended without depth writes */
-    float vp[16];
-    view_projection(&f->camera, r->w, r->h, vp);
-    glUseProgram(r->prog3d);
-    glUniformMatrix4fv(r->u3_vp, 1, GL_FALSE, vp);
-    double lx = -0.35, ly = 0.75, lz = 0.56, ln = sqrt(lx * lx + ly * ly + lz * lz);
-    glUniform3f(r->u3_light, (float)(lx / ln), (float)(ly / ln), (float)(lz / ln));
-    glUniform3f(r->u3_view, 0.0f, (float)sin(f->camera.elevation), (float)cos(f->camera.elevation));
-    glEnable(GL_DEPTH_TEST);
-    glDepthFunc(GL_LEQUAL);
-    glDepthMask(GL_TRUE);
-    upload(r->vao3d, r->vbo3d, all3d);
-    draw_range(r->vao3d, 0, end_opaque, VERT3D_FLOATS);
-    glDepthMask(GL_FALSE);
-    glEnable(GL_BLEND);
-    draw_range(r->vao3d, end_opaque, all3d->count, VERT3D_FLOATS);
-    glDepthMask(GL_TRUE);
+        /* the 3-D scene: opaque shapes, then translucent ones blended without depth writes */
+        glUseProgram(r->prog3d);
+        glUniformMatrix4fv(r->u3_vp, 1, GL_FALSE, vp);
+        double lx = -0.35, ly = 0.75, lz = 0.56, ln = sqrt(lx * lx + ly * ly + lz * lz);
+        glUniform3f(r->u3_light, (float)(lx / ln), (float)(ly / ln), (float)(lz / ln));
+        glUniform3f(r->u3_view, 0.0f, (float)sin(f->camera.elevation),
+                    (float)cos(f->camera.elevation));
+        glEnable(GL_DEPTH_TEST);
+        glDepthFunc(GL_LEQUAL);
+        glDepthMask(GL_TRUE);
+        upload(r->vao3d, r->vbo3d, all3d);
+        draw_range(r->vao3d, 0, end_opaque, VERT3D_FLOATS);
+        glDepthMask(GL_FALSE);
+        glEnable(GL_BLEND);
+        draw_range(r->vao3d, end_opaque, all3d->count, VERT3D_FLOATS);
+        glDepthMask(GL_TRUE);
+        glDisable(GL_DEPTH_TEST);
+        glDisable(GL_BLEND);
+    }
+    if (!ms && scene) {
+        /* the scene's box into OSMesa's framebuffer, one pixel more each side (where FXAA
+         * may blend the box's edge pixels), then with FXAA the pass over it */
+        scissor_around(box, 1, r->w, r->h);
+        glBindFramebuffer(GL_FRAMEBUFFER, 0);
+        glBindFramebuffer(GL_READ_FRAMEBUFFER, r->fbo_ms);
+        glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
+        glBlitFramebuffer(0, 0, r->w, r->h, 0, 0, r->w, r->h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+        glBindFramebuffer(GL_FRAMEBUFFER, 0);
+        if (r->aa == MOLE_AA_FXAA) {
+            /* FXAA rewrites the edge pixels only: the rest it discards, and llvmpipe skips
+             * the rest of the shader for a block whose pixels are all discarded, where a
+             * branch would run both ways (40 frames of the paper stroke: 1.7-2.0 s CPU with
+             * the copy and discard, 2.1-2.6 s with a branch instead) */
+            glUseProgram(r->prog_fxaa);
+            glUniform1i(r->uf_scene, 0);
+            glUniform2f(r->uf_rcp, 1.0f / (float)r->w, 1.0f / (float)r->h);
+            glBindTexture(GL_TEXTURE_2D, r->tex_scene);
+            glBindVertexArray(r->vao_empty);
+            glDrawArrays(GL_TRIANGLES, 0, 3);
+            glBindTexture(GL_TEXTURE_2D, r->atlas_tex);
+        }
+        glDisable(GL_SCISSOR_TEST);
+    }
 
-    /* the overlay on top: opaque rectangles, then the blended rest */
-    glDisable(GL_DEPTH_TEST);
+    /* the overlay on top, unfiltered without MSAA: opaque rectangles, then the blended rest */
     glUseProgram(r->prog2d);
-    glDisable(GL_BLEND);
     draw_range(r->vao2d, 6 * VERT2D_FLOATS, end_solid, VERT2D_FLOATS);
     glEnable(GL_BLEND);
     draw_range(r->vao2d, end_solid, all2d->count, VERT2D_FLOATS);
 
-    /* resolve the samples straight into OSMesa's framebuffer, which is our memory laid out
-     * top row first (OSMESA_Y_UP 0): no glReadPixels, no flip; glFinish waits for llvmpipe */
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, r->fbo_ms);
-    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
-    glBlitFramebuffer(0, 0, r->w, r->h, 0, 0, r->w, r->h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    if (ms) {
+        /* resolve the samples straight into OSMesa's framebuffer, which is our memory laid out
+         * top row first (OSMESA_Y_UP 0): no glReadPixels, no flip */
+        glBindFramebuffer(GL_READ_FRAMEBUFFER, r->fbo_ms);
+        glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
+        glBlitFramebuffer(0, 0, r->w, r->h, 0, 0, r->w, r->h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    }
+    /* glFinish waits for llvmpipe */
     glFinish();
     GLenum e = glGetError();
     if (e != GL_NO_ERROR)

@@ -40,6 +40,13 @@ bool mole_file_complete(int fd, MoleFileKind kind);
 /* tessellates one shape into triangles appended to out; false when out of memory */
 bool mesh_shape(FloatBuf* out, const MoleRenderShape* s);
 
+/* ---- the FXAA pass (fxaa.c) ---------------------------------------------------------------- */
+
+/* the pass's shaders: a fullscreen triangle (glDrawArrays of 3 vertices, no attributes) and
+ * FXAA 3.11's quality filter of u_scene (the scene's colour, bilinear) with u_rcp = 1 / size */
+extern const char MOLE_FXAA_VS[];
+extern const char MOLE_FXAA_FS[];
+
 /* ---- glyph atlas (text.c) ---------------------------------------------------------------- */
 
 typedef struct Glyph {

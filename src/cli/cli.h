@@ -124,6 +124,8 @@ int cli_parse_drive_args(int argc, char** argv, CliDriveArgs* a);
 int cmd_render(int argc, char** argv);
 int cmd_plot(int argc, char** argv);
 void cli_bench_render(FILE* out);
+/* the 1-minute load average, -1 if unknown (printed beside timings) */
+double cli_load_average(void);
 /* opens the drawing module (molesim/render.h): $MOLE_RENDER_MODULE, else next to the
  * executable or installed; NULL after printing why (the caller exits with code 2) */
 struct MoleRenderModule* cli_draw_open(void);

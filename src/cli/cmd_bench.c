@@ -93,7 +93,7 @@ static double time_process(char* const* argv)
 }
 
 /* the 1-minute load average, -1 if unknown */
-static double load_average(void)
+double cli_load_average(void)
 {
     double load = -1;
     FILE* la = fopen("/proc/loadavg", "r");
@@ -155,7 +155,7 @@ static int bench_against(const char* before)
     const char* bins[2] = {before, exe};
     enum { ROUNDS = 5 };
     double stroke[2][ROUNDS], grid[2][ROUNDS], grid2[ROUNDS], ode[2][ROUNDS], frames[2][ROUNDS];
-    double load0 = load_average();
+    double load0 = cli_load_average();
     int nr = 0;
     for (int r = 0; r < ROUNDS; r++, nr++) {
         for (int b = 0; b < 2; b++) {
@@ -185,7 +185,7 @@ static int bench_against(const char* before)
     }
     printf("against %s (before) -- median of %d alternating rounds, %ld cores, load average %.1f "
            "-> %.1f\n",
-           before, nr, sysconf(_SC_NPROCESSORS_ONLN), load0, load_average());
+           before, nr, sysconf(_SC_NPROCESSORS_ONLN), load0, cli_load_average());
     print_pair("exact stroke, Table 3 maximum", stroke[0], stroke[1], nr, 1e6, "us",
                "(goal: after <= 2.0 us)");
     print_pair("paper grid, 1 worker", grid[0], grid[1], nr, 1.0, "s ", "(goal >= 1.8x)");
@@ -236,7 +236,7 @@ static void bench_startup(FILE* out)
                 t[c][r - WARM] = s;
         }
     /* the ratio means little on a busy machine (/bin/true itself slows): say how busy */
-    double load = load_average();
+    double load = cli_load_average();
     fprintf(out,
             "startup (whole process, median of %d after %d warm-up, %ld cores, load average "
             "%.1f)\n",

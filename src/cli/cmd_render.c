@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -19,7 +20,7 @@ static const char HELP[] =
     "                      [--out DIR] [--video FILE.mp4|FILE.gif] [--size WxH] [--fps N]\n"
     "                      [--slowmo X] [--impact-slowmo Y] [--impact-window SECONDS]\n"
     "                      [--hold SECONDS] [--max-length SECONDS] [--times T1,T2,...]\n"
-    "                      [--samples N]\n"
+    "                      [--aa fxaa|msaa|none] [--samples N]\n"
     "\n"
     "Renders one stroke offscreen (OSMesa, no display needed): the housing cut away so the\n"
     "hammer and the suppressor show inside, both springs, the anvil and rear plug, the\n"
@@ -44,7 +45,11 @@ static const char HELP[] =
     "                      slow-down asked\n"
     "  --times T1,T2,...   render only these stroke times instead of a playback: seconds,\n"
     "                      or an event's name (release, impact, stop, ...) or end\n"
-    "  --samples N         MSAA samples (default 4, clamped to what the driver offers)\n"
+    "  --aa MODE           anti-aliasing: fxaa (default: FXAA 3.11 over the scene, the overlay\n"
+    "                      drawn after it, unfiltered), msaa (the whole frame multisampled),\n"
+    "                      none\n"
+    "  --samples N         MSAA samples (default 4, clamped to what the driver offers);\n"
+    "                      implies --aa msaa\n"
     "At least one of --out and --video is needed. Exit codes: 0 ok, 1 the stroke failed,\n"
     "2 bad input or usage (also a missing ffmpeg).\n"
     "\n"
@@ -162,6 +167,8 @@ typedef struct RenderArgs {
     const char* video;
     const char* times;
     int w, h, samples;
+    MoleAntialias aa;
+    bool samples_given, aa_given;
     MoleVizPlayback play;
     double max_length; /* s of video, 0 = no cap */
     bool cap;          /* apply max_length: given, or no slow-down was asked for */
@@ -215,7 +222,7 @@ static int parse_slow_strokes(const char* text, RenderArgs* a)
 static int parse_render_args(int argc, char** argv, RenderArgs* a)
 {
     memset(a, 0, sizeof *a);
-    a->w = 1280, a->h = 720, a->samples = 4;
+    a->w = 1280, a->h = 720, a->samples = 4, a->aa = MOLE_AA_FXAA;
     a->play = mole_viz_playback_default();
     a->max_length = 30;
     a->every = 1;
@@ -234,6 +241,7 @@ static int parse_render_args(int argc, char** argv, RenderArgs* a)
                     strcmp(f, "--impact-slowmo") == 0 || strcmp(f, "--impact-window") == 0 ||
                     strcmp(f, "--hold") == 0 || strcmp(f, "--times") == 0 ||
                     strcmp(f, "--max-length") == 0 || strcmp(f, "--samples") == 0 ||
+                    strcmp(f, "--aa") == 0 ||
                     strcmp(f, "--every") == 0 || strcmp(f, "--slow-strokes") == 0;
         if (!ours) {
             if (n >= 255)
@@ -271,11 +279,27 @@ static int parse_render_args(int argc, char** argv, RenderArgs* a)
             a->every = (long)d;
         } else if (strcmp(f, "--slow-strokes") == 0)
             rc = parse_slow_strokes(val, a);
-        else if ((rc = parse_number(f, val, 0, 64, &d)) == 0)
-            a->samples = (int)d;
+        else if (strcmp(f, "--aa") == 0) {
+            a->aa_given = true;
+            if (strcmp(val, "fxaa") == 0)
+                a->aa = MOLE_AA_FXAA;
+            else if (strcmp(val, "msaa") == 0)
+                a->aa = MOLE_AA_MSAA;
+            else if (strcmp(val, "none") == 0)
+                a->aa = MOLE_AA_NONE;
+            else
+                rc = cli_usage_error("--aa must be fxaa, msaa or none (got '%s')", val);
+        } else if ((rc = parse_number(f, val, 0, 64, &d)) == 0)
+            a->samples = (int)d, a->samples_given = true;
         if (rc)
             return rc;
     }
+    /* --samples alone asks for MSAA, as before there was a choice */
+    if (a->samples_given && !a->aa_given)
+        a->aa = MOLE_AA_MSAA;
+    if (a->samples_given && a->aa != MOLE_AA_MSAA)
+        return cli_usage_error("--samples is for --aa msaa (got --aa %s)",
+                               mole_antialias_name(a->aa));
     a->cap = a->max_length > 0 && (max_given || !slowmo_given);
     if (!a->drive && (every_given || a->slow_count))
         return cli_usage_error("--every and --slow-strokes are for render --drive");
@@ -314,6 +338,16 @@ typedef struct FrameSource {
     void* data;
 } FrameSource;
 
+/* "FXAA", "4-sample MSAA", "no anti-aliasing": what the renderer does */
+static void aa_label(const MoleRenderApi* api, const MoleRenderer* r, char* buf, size_t size)
+{
+    MoleAntialias aa = api->renderer_antialias(r);
+    if (aa == MOLE_AA_MSAA && api->renderer_samples(r) > 0)
+        snprintf(buf, size, "%d-sample MSAA", api->renderer_samples(r));
+    else
+        snprintf(buf, size, "%s", aa == MOLE_AA_FXAA ? "FXAA" : "no anti-aliasing");
+}
+
 /* draws every frame of src into --out's PNGs and frames.csv and --video, atomically each; the
  * plan and its cost are printed first. Returns the exit code. */
 static int draw_frames(const RenderArgs* a, const MoleRenderApi* api, const FrameSource* src,
@@ -328,7 +362,7 @@ static int draw_frames(const RenderArgs* a, const MoleRenderApi* api, const Fram
     MoleStatus st = MOLE_OK;
     int rc = 0;
     MoleRendererDef def = api->renderer_default();
-    def.width = a->w, def.height = a->h, def.samples = a->samples;
+    def.width = a->w, def.height = a->h, def.samples = a->samples, def.antialias = a->aa;
     b = mole_viz_frame_create();
     img = malloc((size_t)a->w * (size_t)a->h * 4);
     if (!b || !img) {
@@ -419,8 +453,10 @@ static int draw_frames(const RenderArgs* a, const MoleRenderApi* api, const Fram
         goto done;
     if (progress)
         fputs("\r\033[K", stderr); /* clear the progress line */
-    fprintf(stderr, "molesim: %zu frames %dx%d (%d-sample MSAA) in %.2f s%s%s%s%s\n", src->count,
-            a->w, a->h, api->renderer_samples(r), mole_wall_seconds() - t0,
+    char aa[32];
+    aa_label(api, r, aa, sizeof aa);
+    fprintf(stderr, "molesim: %zu frames %dx%d (%s) in %.2f s%s%s%s%s\n", src->count, a->w, a->h,
+            aa, mole_wall_seconds() - t0,
             a->out ? ", PNG in " : "", a->out ? a->out : "", a->video ? ", video " : "",
             a->video ? a->video : "");
 done:
@@ -693,9 +729,114 @@ static double cpu_seconds(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+/* CPU time (user + sys) of the waited-for children: ffmpeg, once the video is closed */
+static double children_cpu_seconds(void)
+{
+    struct rusage ru;
+    if (getrusage(RUSAGE_CHILDREN, &ru) != 0)
+        return NAN;
+    return (double)(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+           1e-6 * (double)(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+}
+
+/* one anti-aliasing mode's rows: frame times, CPU per frame, the 300-frame MP4 (wall time and
+ * the CPU time of molesim and ffmpeg together); the MP4's CPU seconds, or NAN */
+static double bench_mode(FILE* out, const MoleRenderApi* api, const Shown* v, MoleAntialias aa)
+{
+    MoleError err = {{0}};
+    MoleRendererDef def = api->renderer_default();
+    def.antialias = aa;
+    MoleVizFrame* b = mole_viz_frame_create();
+    uint8_t* img = malloc((size_t)def.width * (size_t)def.height * 4);
+    double t_create = mole_wall_seconds();
+    MoleRenderer* r = b && img ? api->renderer_create(&def, &err) : NULL;
+    t_create = mole_wall_seconds() - t_create;
+    double mp4_cpu = NAN;
+    if (!r) {
+        fprintf(out, "render: unavailable (%s)\n", err.msg[0] ? err.msg : "out of memory");
+        goto done;
+    }
+    Measure measure = {api, r};
+    char label[32];
+    aa_label(api, r, label, sizeof label);
+    fprintf(out, "render: %s, %dx%d, %s\n", api->renderer_gl_info(r), def.width, def.height,
+            label);
+    enum { RUNS = 40 };
+    double samples[RUNS], build[RUNS], first = 0;
+    /* CPU time of the whole process (llvmpipe's raster threads included): the work a frame
+     * costs, which a loaded machine does not inflate the way it does wall time */
+    double cpu0 = 0;
+    double t_end = v->view.stroke.t_end;
+    for (int i = 0; i <= RUNS; i++) {
+        if (i == 1)
+            cpu0 = cpu_seconds();
+        double t = t_end * (i % 20) / 19.0;
+        double t0 = mole_wall_seconds();
+        const MoleRenderFrame* frame =
+            mole_viz_frame_build(b, &v->view, t, 20, def.width, def.height, measure_text, &measure);
+        double t1 = mole_wall_seconds();
+        if (api->render_frame(r, frame, img, &err) != MOLE_OK) {
+            fprintf(out, "render: frame failed: %s\n", err.msg);
+            goto done;
+        }
+        double t2 = mole_wall_seconds();
+        if (i == 0)
+            first = t2 - t0;
+        else
+            samples[i - 1] = t2 - t0, build[i - 1] = t1 - t0;
+    }
+    double cpu = (cpu_seconds() - cpu0) / RUNS;
+    MoleSpread sp = mole_spread(samples, RUNS), bs = mole_spread(build, RUNS);
+    fprintf(out, "  context + framebuffers + fonts   %8.2f ms\n", t_create * 1e3);
+    fprintf(out, "  first frame (shaders, glyphs)    %8.2f ms\n", first * 1e3);
+    fprintf(out, "  frame median                     %8.2f ms  (p10 %.2f, p90 %.2f; goal < 40)\n",
+            sp.median * 1e3, sp.p10 * 1e3, sp.p90 * 1e3);
+    fprintf(out, "    of which building the description %5.2f ms\n", bs.median * 1e3);
+    fprintf(out, "  CPU per frame (all threads)      %8.2f ms  (%ld cores, load average %.1f)\n",
+            cpu * 1e3, sysconf(_SC_NPROCESSORS_ONLN), cli_load_average());
+    /* the MP4: 300 frames through the ffmpeg pipe, rendering and encoding overlapped */
+    char exe[4096];
+    if (!api->ffmpeg_path(exe, sizeof exe)) {
+        fprintf(out, "  300-frame MP4                    skipped (no ffmpeg on PATH)\n");
+        goto done;
+    }
+    char path[256];
+    snprintf(path, sizeof path, "/tmp/molesim-bench-%ld.mp4", (long)getpid());
+    double t0 = mole_wall_seconds(), c0 = cpu_seconds(), k0 = children_cpu_seconds();
+    MoleVideo* video = api->video_open(path, def.width, def.height, 30, &err);
+    MoleStatus st = video ? MOLE_OK : MOLE_ERR_IO;
+    for (int i = 0; st == MOLE_OK && i < 300; i++) {
+        const MoleRenderFrame* frame = mole_viz_frame_build(
+            b, &v->view, t_end * i / 299.0, 20, def.width, def.height, measure_text, &measure);
+        st = api->render_frame(r, frame, img, &err);
+        if (st == MOLE_OK)
+            st = api->video_write(video, img, &err);
+    }
+    MoleStatus cst = api->video_close(video, st == MOLE_OK ? &err : NULL);
+    double wall = mole_wall_seconds() - t0;
+    double mine = cpu_seconds() - c0, ffmpeg = children_cpu_seconds() - k0;
+    remove(path);
+    if (st != MOLE_OK || cst != MOLE_OK) {
+        fprintf(out, "  300-frame MP4                    failed: %s\n", err.msg);
+    } else {
+        mp4_cpu = mine + ffmpeg;
+        fprintf(out, "  300-frame MP4 (libx264)          %8.2f s   (goal < 30; load average %.1f)\n",
+                wall, cli_load_average());
+        fprintf(out, "    CPU, molesim + ffmpeg          %8.2f s   (%.2f + %.2f)\n", mp4_cpu, mine,
+                ffmpeg);
+    }
+done:
+    api->renderer_destroy(r);
+    free(img);
+    mole_viz_frame_destroy(b);
+    return mp4_cpu;
+}
+
 /* design.md 5: a 1280x720 anti-aliased frame < 40 ms (median; the first, which compiles
- * the shaders and rasterises the glyphs, apart) and a 300-frame MP4 < 30 s. Loading the
- * drawing module is timed too: it is what every drawing command pays first. */
+ * the shaders and rasterises the glyphs, apart) and a 300-frame MP4 < 30 s; issue 14: the
+ * MP4 with FXAA (the default) at least 35% cheaper than with 4x MSAA, judged on CPU time
+ * (molesim's threads and ffmpeg's), which the shared machine's load inflates less than wall
+ * time. Loading the drawing module is timed too: it is what every drawing command pays first. */
 void cli_bench_render(FILE* out)
 {
     CliRunArgs a;
@@ -716,83 +857,13 @@ void cli_bench_render(FILE* out)
         mole_render_module_close(mod);
         return;
     }
-    MoleRendererDef def = api->renderer_default();
-    MoleVizFrame* b = mole_viz_frame_create();
-    uint8_t* img = malloc((size_t)def.width * (size_t)def.height * 4);
-    double t_create = mole_wall_seconds();
-    MoleRenderer* r = b && img ? api->renderer_create(&def, &err) : NULL;
-    t_create = mole_wall_seconds() - t_create;
-    if (!r) {
-        fprintf(out, "render: unavailable (%s)\n", err.msg[0] ? err.msg : "out of memory");
-        goto done;
-    }
-    Measure measure = {api, r};
-    fprintf(out, "render: %s, %dx%d, %d-sample MSAA\n", api->renderer_gl_info(r), def.width,
-            def.height, api->renderer_samples(r));
-    enum { RUNS = 40 };
-    double samples[RUNS], build[RUNS], first = 0;
-    /* CPU time of the whole process (llvmpipe's raster threads included): the work a frame
-     * costs, which a loaded machine does not inflate the way it does wall time */
-    double cpu0 = 0;
-    double t_end = v.view.stroke.t_end;
-    for (int i = 0; i <= RUNS; i++) {
-        if (i == 1)
-            cpu0 = cpu_seconds();
-        double t = t_end * (i % 20) / 19.0;
-        double t0 = mole_wall_seconds();
-        const MoleRenderFrame* frame =
-            mole_viz_frame_build(b, &v.view, t, 20, def.width, def.height, measure_text, &measure);
-        double t1 = mole_wall_seconds();
-        if (api->render_frame(r, frame, img, &err) != MOLE_OK) {
-            fprintf(out, "render: frame failed: %s\n", err.msg);
-            goto done;
-        }
-        double t2 = mole_wall_seconds();
-        if (i == 0)
-            first = t2 - t0;
-        else
-            samples[i - 1] = t2 - t0, build[i - 1] = t1 - t0;
-    }
-    double cpu = (cpu_seconds() - cpu0) / RUNS;
-    MoleSpread sp = mole_spread(samples, RUNS), bs = mole_spread(build, RUNS);
-    fprintf(out, "  load the drawing module          %8.2f ms  (%s)\n", t_load * 1e3,
+    fprintf(out, "render: load the drawing module   %8.2f ms  (%s)\n", t_load * 1e3,
             mole_render_module_path(mod));
-    fprintf(out, "  context + framebuffers + fonts   %8.2f ms\n", t_create * 1e3);
-    fprintf(out, "  first frame (shaders, glyphs)    %8.2f ms\n", first * 1e3);
-    fprintf(out, "  frame median                     %8.2f ms  (p10 %.2f, p90 %.2f; goal < 40)\n",
-            sp.median * 1e3, sp.p10 * 1e3, sp.p90 * 1e3);
-    fprintf(out, "    of which building the description %5.2f ms\n", bs.median * 1e3);
-    fprintf(out, "  CPU per frame (all threads)      %8.2f ms  (%ld cores)\n", cpu * 1e3,
-            sysconf(_SC_NPROCESSORS_ONLN));
-    /* the MP4: 300 frames through the ffmpeg pipe, rendering and encoding overlapped */
-    char exe[4096];
-    if (!api->ffmpeg_path(exe, sizeof exe)) {
-        fprintf(out, "  300-frame MP4                    skipped (no ffmpeg on PATH)\n");
-        goto done;
-    }
-    char path[256];
-    snprintf(path, sizeof path, "/tmp/molesim-bench-%ld.mp4", (long)getpid());
-    double t0 = mole_wall_seconds();
-    MoleVideo* video = api->video_open(path, def.width, def.height, 30, &err);
-    MoleStatus st = video ? MOLE_OK : MOLE_ERR_IO;
-    for (int i = 0; st == MOLE_OK && i < 300; i++) {
-        const MoleRenderFrame* frame = mole_viz_frame_build(
-            b, &v.view, t_end * i / 299.0, 20, def.width, def.height, measure_text, &measure);
-        st = api->render_frame(r, frame, img, &err);
-        if (st == MOLE_OK)
-            st = api->video_write(video, img, &err);
-    }
-    MoleStatus cst = api->video_close(video, st == MOLE_OK ? &err : NULL);
-    double wall = mole_wall_seconds() - t0;
-    remove(path);
-    if (st != MOLE_OK || cst != MOLE_OK)
-        fprintf(out, "  300-frame MP4                    failed: %s\n", err.msg);
-    else
-        fprintf(out, "  300-frame MP4 (libx264)          %8.2f s   (goal < 30)\n", wall);
-done:
-    api->renderer_destroy(r);
-    free(img);
-    mole_viz_frame_destroy(b);
+    double msaa = bench_mode(out, api, &v, MOLE_AA_MSAA);
+    double fxaa = bench_mode(out, api, &v, MOLE_AA_FXAA);
+    if (msaa > 0 && fxaa > 0)
+        fprintf(out, "  300-frame MP4 CPU, FXAA / 4x MSAA  %.2f (%.0f%% less; goal >= 35%%)\n",
+                fxaa / msaa, 100 * (1 - fxaa / msaa));
     shown_deinit(&v);
     mole_render_module_close(mod);
 }

@@ -5,6 +5,11 @@ mole_test(test_render_frame render test_render_frame.c)
 target_link_libraries(test_render_frame PRIVATE mole_render)
 set_tests_properties(test_render_frame PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60)
 
+# the FXAA pass: edges blended, the overlay drawn after it unfiltered
+mole_test(test_fxaa render test_fxaa.c)
+target_link_libraries(test_fxaa PRIVATE mole_render)
+set_tests_properties(test_fxaa PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60)
+
 mole_test(test_render_cli render test_render_cli.c)
 target_link_libraries(test_render_cli PRIVATE mole_render)
 set_tests_properties(test_render_cli PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 90)
@@ -17,7 +22,7 @@ set_tests_properties(test_video_pipe PROPERTIES TIMEOUT 60)
 
 # asan builds: system libraries that keep memory until exit (lsan.supp says which and why);
 # the environment reaches the molesim processes the cli test starts
-foreach(t test_render_frame test_render_cli)
+foreach(t test_render_frame test_fxaa test_render_cli)
   set_property(TEST ${t} APPEND PROPERTY ENVIRONMENT
     "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")
 endforeach()

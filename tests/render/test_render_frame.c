@@ -44,7 +44,7 @@ static MoleRenderFrame scene(MoleRenderShape* body, double x)
 int main(void)
 {
     MoleRendererDef def = mole_renderer_default();
-    def.width = W, def.height = H;
+    def.width = W, def.height = H, def.antialias = MOLE_AA_MSAA;
     def.samples = 64; /* far above any driver: must be clamped, not refused */
     MoleError err = {{0}};
     MoleRenderer* r = mole_renderer_create(&def, &err);

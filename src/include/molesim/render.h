@@ -3,7 +3,7 @@
  *
  * The renderer sees shapes with poses and colours, 2-D overlay items and a camera; it knows
  * nothing about moles, engines or ODE (design.md 3). It draws through an OSMesa OpenGL core
- * context into a multisampled framebuffer (no display, no GPU, no X server), writes PNG
+ * context (no display, no GPU, no X server), anti-aliased by FXAA or MSAA, writes PNG
  * through libpng and videos through an ffmpeg process fed raw RGBA frames by a pipe.
  * This module is the only includer of GL.
  *
@@ -133,14 +133,32 @@ static inline void mole_render_project(const MoleRenderCamera* c, int w, int h, 
 
 /* ---- the renderer ------------------------------------------------------------------------- */
 
+/* how edges are smoothed. MSAA: the whole frame drawn with `samples` samples a pixel and
+ * resolved. FXAA: the background and the 3-D scene drawn once a pixel and filtered by FXAA
+ * 3.11's edge blend, then the overlay drawn on top unfiltered (lines with their own coverage,
+ * text as the glyph atlas has it). NONE: as FXAA without the filter, lines without coverage. */
+typedef enum MoleAntialias {
+    MOLE_AA_MSAA = 0,
+    MOLE_AA_FXAA,
+    MOLE_AA_NONE,
+} MoleAntialias;
+
+/* "msaa", "fxaa", "none" */
+static inline const char* mole_antialias_name(MoleAntialias aa)
+{
+    return aa == MOLE_AA_FXAA ? "fxaa" : aa == MOLE_AA_NONE ? "none" : "msaa";
+}
+
 typedef struct MoleRendererDef {
     int width, height;     /* px, 16..8192 */
-    int samples;           /* MSAA samples wanted; clamped to what the driver offers, 0 = off */
+    MoleAntialias antialias;
+    int samples; /* MSAA samples wanted (MOLE_AA_MSAA only); clamped to what the driver offers,
+                  * 0 = none */
     const char* font_path; /* a TrueType font; NULL = DejaVu Sans from fonts-dejavu-core */
     const char* bold_font_path; /* NULL = DejaVu Sans Bold */
 } MoleRendererDef;
 
-/* 1280 x 720, 4 samples, DejaVu Sans */
+/* 1280 x 720, FXAA (4 samples if MSAA is chosen), DejaVu Sans */
 MOLE_API MoleRendererDef mole_renderer_default(void);
 
 typedef struct MoleRenderer MoleRenderer;
@@ -153,7 +171,8 @@ MOLE_API void mole_renderer_destroy(MoleRenderer* r); /* NULL is a no-op */
 
 MOLE_API int mole_renderer_width(const MoleRenderer* r);
 MOLE_API int mole_renderer_height(const MoleRenderer* r);
-MOLE_API int mole_renderer_samples(const MoleRenderer* r); /* MSAA samples actually used */
+MOLE_API int mole_renderer_samples(const MoleRenderer* r); /* MSAA samples used (0: not MSAA) */
+MOLE_API MoleAntialias mole_renderer_antialias(const MoleRenderer* r);
 MOLE_API const char*
 mole_renderer_gl_info(const MoleRenderer* r); /* "4.5 (Core Profile) Mesa ..." */
 
@@ -273,7 +292,7 @@ MOLE_API MoleStatus mole_plot_png(const char* path, int w, int h, const char* ti
  * the functions above as a table. */
 
 #define MOLE_RENDER_MODULE_NAME "libmolesim-render.so"
-#define MOLE_RENDER_ABI 2 /* bumped whenever MoleRenderApi or a type it uses changes */
+#define MOLE_RENDER_ABI 3 /* bumped whenever MoleRenderApi or a type it uses changes */
 
 typedef struct MoleRenderApi {
     int abi; /* MOLE_RENDER_ABI of the module */
@@ -281,6 +300,7 @@ typedef struct MoleRenderApi {
     MoleRenderer* (*renderer_create)(const MoleRendererDef* def, MoleError* err);
     void (*renderer_destroy)(MoleRenderer* r);
     int (*renderer_samples)(const MoleRenderer* r);
+    MoleAntialias (*renderer_antialias)(const MoleRenderer* r);
     const char* (*renderer_gl_info)(const MoleRenderer* r);
     MoleStatus (*render_frame)(MoleRenderer* r, const MoleRenderFrame* frame, uint8_t* rgba,
                                MoleError* err);
