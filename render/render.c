@@ -104,8 +104,8 @@ static const char FS2D[] =
     "  o_col = vec4(v_col.rgb, v_col.a * cover);\n"
     "}\n";
 
-/* the background gradient: colour only. FS2D's branches would cost it a texture fetch and the
- * coverage per pixel (llvmpipe runs both sides of a branch), over the whole frame */
+/* the background gradient and opaque rectangles: colour only. FS2D's branches would cost them
+ * a texture fetch and the coverage per pixel (llvmpipe runs both sides of a branch) */
 static const char FS2D_FLAT[] = "#version 330 core\n"
                                 "in vec2 v_uv;\n"
                                 "in vec4 v_col;\n"
@@ -722,9 +722,11 @@ MoleStatus mole_render_frame(MoleRenderer* r, const MoleRenderFrame* f, uint8_t*
         glDisable(GL_SCISSOR_TEST);
     }
 
-    /* the overlay on top, unfiltered without MSAA: opaque rectangles, then the blended rest */
-    glUseProgram(r->prog2d);
+    /* the overlay on top, unfiltered without MSAA: opaque rectangles (solid: the colour-only
+     * program, as the background), then the blended rest */
+    glUseProgram(r->prog_flat);
     draw_range(r->vao2d, 6 * VERT2D_FLOATS, end_solid, VERT2D_FLOATS);
+    glUseProgram(r->prog2d);
     glEnable(GL_BLEND);
     draw_range(r->vao2d, end_solid, all2d->count, VERT2D_FLOATS);
 
