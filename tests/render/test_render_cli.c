@@ -247,6 +247,26 @@ int main(void)
     CHECK(run("'%s' render %s/paper.yaml --out %s/x --size 12x12 2>/dev/null", molesim, scenes,
               dir) == 2);
     CHECK(run("'%s' render %s/paper.yaml --video %s/x.avi 2>/dev/null", molesim, scenes, dir) == 2);
+    CHECK(run("'%s' render %s/paper.yaml --out %s/x --aa smaa 2>/dev/null", molesim, scenes,
+              dir) == 2);
+    CHECK(run("'%s' render %s/paper.yaml --out %s/x --aa fxaa --samples 2 2>/dev/null", molesim,
+              scenes, dir) == 2);
+    /* each mode draws, and says which it used */
+    const char* modes[][2] = {{"--aa msaa", "4-sample MSAA"}, {"--samples 2", "2-sample MSAA"},
+                              {"--aa none", "no anti-aliasing"}, {"", "(FXAA)"}};
+    for (int k = 0; k < 4; k++) {
+        CHECK(run("'%s' render %s/paper.yaml --size 160x90 --times impact %s --out %s/aa "
+                  "2>%s/aa.txt",
+                  molesim, scenes, modes[k][0], dir, dir) == 0);
+        snprintf(path, sizeof path, "%s/aa.txt", dir);
+        FILE* af = fopen(path, "r");
+        char said[512] = "", l2[512];
+        while (af && fgets(l2, sizeof l2, af))
+            snprintf(said, sizeof said, "%s", l2);
+        if (af)
+            fclose(af);
+        CHECK_CONTAINS(said, modes[k][1]);
+    }
 
     /* plots: a PNG of the size asked, not one flat colour */
     int w, h;
