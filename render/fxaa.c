@@ -3,7 +3,7 @@
  *
  * The algorithm is FXAA 3.11's "quality" path as Timothy Lottes published it (NVIDIA, 2011),
  * written here from its description:
- * 1. luma of the pixel and its 4 neighbours; a contrast (max - min) below max(1/24,
+ * 1. luma of the pixel and its 4 neighbours; a contrast (max - min) below max(1/16,
  *    1/8 of the brightest) is no edge, and the pixel is discarded: the copy of the scene
  *    under the pass stays, bit for bit (most of a frame);
  * 2. a sub-pixel amount from how far the pixel stands from the 3x3 low-pass average, for
@@ -15,24 +15,26 @@
  * 5. the nearer end gives how far the pixel lies along a stair step, hence how much of the
  *    other side to blend in: the sample point moves across the edge by that fraction (the
  *    bilinear fetch does the blend), or by the sub-pixel amount if that is larger.
- * Tuning as FXAA 3.11's defaults: sub-pixel 0.75, threshold 1/8, minimum 1/24 (the "12"
- * preset's search steps, 12 at most). Luma is Rec. 601 from rgb, the scene being opaque. */
+ * Tuning: FXAA 3.11's default sub-pixel amount 0.75 and the thresholds its notes call "high
+ * quality", 1/8 and 1/16 (its defaults are 1/6 and 1/12); the search takes up to 12 steps (the
+ * "39" preset's sizes). Luma is Rec. 601 from rgb, the scene being opaque. */
+#include <math.h>
+#include <string.h>
+
 #include "render_internal.h"
 
 const char MOLE_FXAA_VS[] =
     "#version 330 core\n"
-    "void main() {\n"
-    /* one triangle over the whole viewport: (-1,-1), (3,-1), (-1,3) */
-    "  vec2 p = vec2(float((gl_VertexID & 1) << 2) - 1.0, float((gl_VertexID & 2) << 1) - 1.0);\n"
-    "  gl_Position = vec4(p, 0.0, 1.0);\n"
-    "}\n";
+    "layout(location = 0) in vec2 a_pos;\n" /* px, GL's window coordinates */
+    "uniform vec2 u_rcp;\n"
+    "void main() { gl_Position = vec4(a_pos * u_rcp * 2.0 - 1.0, 0.0, 1.0); }\n";
 
 const char MOLE_FXAA_FS[] =
     "#version 330 core\n"
     "uniform sampler2D u_scene;\n"
     "uniform vec2 u_rcp;\n" /* 1 / the image size */
     "out vec4 o_col;\n"
-    "const float SUBPIX = 0.75, THRESHOLD = 0.125, THRESHOLD_MIN = 0.0416667;\n"
+    "const float SUBPIX = 0.75, THRESHOLD = 0.125, THRESHOLD_MIN = 0.0625;\n"
     "const int STEPS = 12;\n"
     "const float STEP[12] = float[12](1.0, 1.0, 1.0, 1.0, 1.0, 1.5, 2.0, 2.0, 2.0, 2.0, 4.0, "
     "8.0);\n"
@@ -99,3 +101,50 @@ const char MOLE_FXAA_FS[] =
     "  if (horz) q.y += offset * stepLen; else q.x += offset * stepLen;\n"
     "  o_col = vec4(textureLod(u_scene, q, 0.0).rgb, 1.0);\n"
     "}\n";
+
+/* step 1 of the pass on the CPU, tile by tile: llvmpipe runs the whole shader for every pixel
+ * it covers, discarded or not (callgrind: ~1150 instructions a pixel), so the pass is drawn
+ * only over the tiles holding a pixel the contrast test may pass. The test is FXAA's own with
+ * a tenth of slack for rounding, so no pixel the shader would filter is left out. */
+size_t mole_fxaa_tiles(const uint8_t* block, int bw, int bh, int bx, int by, const int test[4],
+                       float* luma, FloatBuf* out)
+{
+    for (size_t i = 0; i < (size_t)bw * (size_t)bh; i++) {
+        const uint8_t* p = block + 4 * i;
+        luma[i] = (0.299f * p[0] + 0.587f * p[1] + 0.114f * p[2]) / 255.0f;
+    }
+    out->count = 0;
+    size_t tiles = 0;
+    int x0 = test[0] - bx, y0 = test[1] - by, x1 = x0 + test[2], y1 = y0 + test[3];
+    for (int ty = y0; ty < y1; ty += FXAA_TILE)
+        for (int tx = x0; tx < x1; tx += FXAA_TILE) {
+            int ex = tx + FXAA_TILE < x1 ? tx + FXAA_TILE : x1;
+            int ey = ty + FXAA_TILE < y1 ? ty + FXAA_TILE : y1;
+            bool edge = false;
+            for (int y = ty; y < ey && !edge; y++) {
+                const float* row = luma + (size_t)y * bw;
+                const float* up = y + 1 < bh ? row + bw : row;
+                const float* dn = y > 0 ? row - bw : row;
+                for (int x = tx; x < ex; x++) {
+                    float m = row[x], e = row[x + 1 < bw ? x + 1 : x], w = row[x > 0 ? x - 1 : x];
+                    float hi = fmaxf(fmaxf(fmaxf(up[x], dn[x]), fmaxf(e, w)), m);
+                    float lo = fminf(fminf(fminf(up[x], dn[x]), fminf(e, w)), m);
+                    if (hi - lo >= 0.9f * fmaxf(FXAA_THRESHOLD_MIN, hi * FXAA_THRESHOLD)) {
+                        edge = true;
+                        break;
+                    }
+                }
+            }
+            if (!edge)
+                continue;
+            if (!floatbuf_reserve(out, 12))
+                return (size_t)-1;
+            float ax = (float)(bx + tx), ay = (float)(by + ty);
+            float cx = (float)(bx + ex), cy = (float)(by + ey);
+            const float quad[12] = {ax, ay, cx, ay, cx, cy, ax, ay, cx, cy, ax, cy};
+            memcpy(out->data + out->count, quad, sizeof quad);
+            out->count += 12;
+            tiles++;
+        }
+    return tiles;
+}

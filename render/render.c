@@ -34,10 +34,13 @@ struct MoleRenderer {
     GLuint tex_scene;                        /* ... else its colour, a texture FXAA samples */
     GLuint prog3d, prog2d, prog_flat, prog_fxaa;
     GLint u3_vp, u3_light, u3_view, u2_size, u2_atlas, uflat_size, uf_scene, uf_rcp;
-    GLuint vao3d, vbo3d, vao2d, vbo2d, vao_empty;
+    GLuint vao3d, vbo3d, vao2d, vbo2d, vao_fxaa, vbo_fxaa;
     GLuint atlas_tex;
     Atlas* atlas;
     FloatBuf opaque, translucent, overlay, overlay_solid; /* vertices, reused across frames */
+    FloatBuf tiles;  /* FXAA: the tiles the pass draws, 2-D vertices in window px */
+    uint8_t* block;  /* FXAA: the scene's box read back, w * h * 4 at most */
+    float* luma;     /* FXAA: its luma, w * h at most */
     uint8_t* image; /* w * h * 4, OSMesa's framebuffer: the resolved frame, top row first */
     char info[256];
 };
@@ -314,7 +317,16 @@ MoleRenderer* mole_renderer_create(const MoleRendererDef* def, MoleError* err)
         r->uf_scene = glGetUniformLocation(r->prog_fxaa, "u_scene");
         r->uf_rcp = glGetUniformLocation(r->prog_fxaa, "u_rcp");
     }
-    glGenVertexArrays(1, &r->vao_empty); /* the fullscreen triangle reads no attributes */
+    if (r->aa == MOLE_AA_FXAA) {
+        make_vao(&r->vao_fxaa, &r->vbo_fxaa, (const int[]){2}, 1);
+        r->block = malloc((size_t)r->w * (size_t)r->h * 4);
+        r->luma = malloc((size_t)r->w * (size_t)r->h * sizeof *r->luma);
+        if (!r->block || !r->luma) {
+            mole_error(err, MOLE_ERR_IO, "out of memory for a %dx%d FXAA pass", r->w, r->h);
+            mole_renderer_destroy(r);
+            return NULL;
+        }
+    }
     make_vao(&r->vao3d, &r->vbo3d, (const int[]){3, 3, 4}, 3);
     make_vao(&r->vao2d, &r->vbo2d, (const int[]){2, 2, 4}, 3);
     glGenTextures(1, &r->atlas_tex);
@@ -345,7 +357,7 @@ void mole_renderer_destroy(MoleRenderer* r)
         glDeleteTextures(1, &r->atlas_tex), glDeleteTextures(1, &r->tex_scene);
         glDeleteBuffers(1, &r->vbo3d), glDeleteBuffers(1, &r->vbo2d);
         glDeleteVertexArrays(1, &r->vao3d), glDeleteVertexArrays(1, &r->vao2d);
-        glDeleteVertexArrays(1, &r->vao_empty);
+        glDeleteVertexArrays(1, &r->vao_fxaa), glDeleteBuffers(1, &r->vbo_fxaa);
         glDeleteProgram(r->prog3d), glDeleteProgram(r->prog2d), glDeleteProgram(r->prog_flat);
         glDeleteProgram(r->prog_fxaa);
         glDeleteFramebuffers(1, &r->fbo_ms);
@@ -354,7 +366,8 @@ void mole_renderer_destroy(MoleRenderer* r)
     }
     atlas_destroy(r->atlas);
     floatbuf_free(&r->opaque), floatbuf_free(&r->translucent), floatbuf_free(&r->overlay);
-    floatbuf_free(&r->overlay_solid);
+    floatbuf_free(&r->overlay_solid), floatbuf_free(&r->tiles);
+    free(r->block), free(r->luma);
     free(r->image);
     free(r);
 }
@@ -561,13 +574,13 @@ static void scene_box(const FloatBuf* b, const float m[16], int w, int h, int bo
     box[2] = (int)ceil(0.5 * (hi[0] + 1.0) * w), box[3] = (int)ceil(0.5 * (hi[1] + 1.0) * h);
 }
 
-/* the scissor over box grown by margin px, within the image */
-static void scissor_around(const int box[4], int margin, int w, int h)
+/* box grown by margin px, within the image, as a rectangle (x, y, width, height) */
+static void grow_box(const int box[4], int margin, int w, int h, int rect[4])
 {
     int x0 = box[0] - margin, y0 = box[1] - margin, x1 = box[2] + margin, y1 = box[3] + margin;
     x0 = x0 < 0 ? 0 : x0, y0 = y0 < 0 ? 0 : y0;
     x1 = x1 > w ? w : x1, y1 = y1 > h ? h : y1;
-    glScissor(x0, y0, x1 > x0 ? x1 - x0 : 0, y1 > y0 ? y1 - y0 : 0);
+    rect[0] = x0, rect[1] = y0, rect[2] = x1 > x0 ? x1 - x0 : 0, rect[3] = y1 > y0 ? y1 - y0 : 0;
 }
 
 /* the frame's background in the bound framebuffer: a flat one is a clear, which llvmpipe
@@ -644,7 +657,7 @@ MoleStatus mole_render_frame(MoleRenderer* r, const MoleRenderFrame* f, uint8_t*
     view_projection(&f->camera, r->w, r->h, vp);
     /* without MSAA only the 3-D scene's box goes through the texture: the background
      * elsewhere is drawn straight into the image, which saves a full-frame copy */
-    int box[4] = {0, 0, r->w, r->h};
+    int box[4] = {0, 0, r->w, r->h}, rect[4];
     bool scene = all3d->count > 0;
     if (!ms && scene)
         scene_box(all3d, vp, r->w, r->h, box);
@@ -674,7 +687,8 @@ MoleStatus mole_render_frame(MoleRenderer* r, const MoleRenderFrame* f, uint8_t*
         glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_ms);
         if (!ms) {
             glEnable(GL_SCISSOR_TEST);
-            scissor_around(box, FXAA_REACH, r->w, r->h);
+            grow_box(box, FXAA_REACH, r->w, r->h, rect);
+            glScissor(rect[0], rect[1], rect[2], rect[3]);
         }
         background(r, f);
 
@@ -700,24 +714,38 @@ MoleStatus mole_render_frame(MoleRenderer* r, const MoleRenderFrame* f, uint8_t*
     if (!ms && scene) {
         /* the scene's box into OSMesa's framebuffer, one pixel more each side (where FXAA
          * may blend the box's edge pixels), then with FXAA the pass over it */
-        scissor_around(box, 1, r->w, r->h);
-        glBindFramebuffer(GL_FRAMEBUFFER, 0);
+        grow_box(box, 1, r->w, r->h, rect);
+        glScissor(rect[0], rect[1], rect[2], rect[3]);
+        int x1 = rect[0] + rect[2], y1 = rect[1] + rect[3];
         glBindFramebuffer(GL_READ_FRAMEBUFFER, r->fbo_ms);
         glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
-        glBlitFramebuffer(0, 0, r->w, r->h, 0, 0, r->w, r->h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
-        glBindFramebuffer(GL_FRAMEBUFFER, 0);
+        glBlitFramebuffer(rect[0], rect[1], x1, y1, rect[0], rect[1], x1, y1, GL_COLOR_BUFFER_BIT,
+                          GL_NEAREST);
         if (r->aa == MOLE_AA_FXAA) {
-            /* FXAA rewrites the edge pixels only: the rest it discards, and llvmpipe skips
-             * the rest of the shader for a block whose pixels are all discarded, where a
-             * branch would run both ways (40 frames of the paper stroke: 1.7-2.0 s CPU with
-             * the copy and discard, 2.1-2.6 s with a branch instead) */
-            glUseProgram(r->prog_fxaa);
-            glUniform1i(r->uf_scene, 0);
-            glUniform2f(r->uf_rcp, 1.0f / (float)r->w, 1.0f / (float)r->h);
-            glBindTexture(GL_TEXTURE_2D, r->tex_scene);
-            glBindVertexArray(r->vao_empty);
-            glDrawArrays(GL_TRIANGLES, 0, 3);
-            glBindTexture(GL_TEXTURE_2D, r->atlas_tex);
+            /* the pass over the tiles where it may change a pixel only: llvmpipe runs the
+             * whole shader for every pixel drawn, discarded or not, so the copy above stands
+             * for the rest. The tiles come from the scene read back with one more pixel each
+             * side (the contrast test's neighbours). */
+            int rd[4];
+            grow_box(box, 2, r->w, r->h, rd);
+            glPixelStorei(GL_PACK_ALIGNMENT, 1);
+            glReadPixels(rd[0], rd[1], rd[2], rd[3], GL_RGBA, GL_UNSIGNED_BYTE, r->block);
+            size_t tiles =
+                mole_fxaa_tiles(r->block, rd[2], rd[3], rd[0], rd[1], rect, r->luma, &r->tiles);
+            if (tiles == (size_t)-1)
+                return mole_error(err, MOLE_ERR_IO, "out of memory for the FXAA pass");
+            if (tiles > 0) {
+                glUseProgram(r->prog_fxaa);
+                glUniform1i(r->uf_scene, 0);
+                glUniform2f(r->uf_rcp, 1.0f / (float)r->w, 1.0f / (float)r->h);
+                glBindTexture(GL_TEXTURE_2D, r->tex_scene);
+                glBindVertexArray(r->vao_fxaa);
+                glBindBuffer(GL_ARRAY_BUFFER, r->vbo_fxaa);
+                glBufferData(GL_ARRAY_BUFFER, (GLsizeiptr)(r->tiles.count * sizeof(float)),
+                             r->tiles.data, GL_STREAM_DRAW);
+                glDrawArrays(GL_TRIANGLES, 0, (GLsizei)(r->tiles.count / 2));
+                glBindTexture(GL_TEXTURE_2D, r->atlas_tex);
+            }
         }
         glDisable(GL_SCISSOR_TEST);
     }

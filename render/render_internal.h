@@ -42,10 +42,22 @@ bool mesh_shape(FloatBuf* out, const MoleRenderShape* s);
 
 /* ---- the FXAA pass (fxaa.c) ---------------------------------------------------------------- */
 
-/* the pass's shaders: a fullscreen triangle (glDrawArrays of 3 vertices, no attributes) and
- * FXAA 3.11's quality filter of u_scene (the scene's colour, bilinear) with u_rcp = 1 / size */
+/* the pass's shaders: triangles at a_pos (px, GL's window coordinates) and FXAA 3.11's
+ * quality filter of u_scene (the scene's colour, bilinear) with u_rcp = 1 / the image size */
 extern const char MOLE_FXAA_VS[];
 extern const char MOLE_FXAA_FS[];
+
+/* FXAA's contrast test (the shader's THRESHOLD, THRESHOLD_MIN) and the CPU's tile, px */
+#define FXAA_THRESHOLD 0.125f
+#define FXAA_THRESHOLD_MIN 0.0625f
+#define FXAA_TILE 8
+
+/* the tiles of test (x, y, width, height in window px) holding a pixel FXAA may change, as
+ * triangles (2 floats a vertex, window px) in out; block is the RGBA image of the rectangle
+ * at (bx, by) of size bw x bh holding test and its neighbours (GL's rows, bottom first), luma
+ * scratch space of bw * bh floats. The number of tiles, (size_t)-1 when out of memory. */
+size_t mole_fxaa_tiles(const uint8_t* block, int bw, int bh, int bx, int by, const int test[4],
+                       float* luma, FloatBuf* out);
 
 /* ---- glyph atlas (text.c) ---------------------------------------------------------------- */
 
