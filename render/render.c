@@ -4,9 +4,10 @@
  * framebuffer of OSMesa is not multisampled, so under MSAA the frame is drawn into a
  * multisampled FBO and resolved by a blit into OSMesa's framebuffer, which is our memory.
  * Under FXAA (and with no anti-aliasing) the background and the 3-D scene go into a
- * single-sample colour texture with a depth buffer; the FXAA pass (fxaa.c) filters that
- * texture into OSMesa's framebuffer and only then is the overlay drawn on top, so text and
- * thin lines are never filtered (lines get their own analytic coverage instead). With OSMESA_Y_UP
+ * single-sample colour texture with a depth buffer, over the scene's box only; the box is
+ * copied into OSMesa's framebuffer, the FXAA pass (fxaa.c) rewrites its edge pixels, and only
+ * then is the overlay drawn on top, so text and thin lines are never filtered (lines get
+ * their own coverage instead). With OSMESA_Y_UP
  * set to 0 its rows are top row first, so after glFinish the image is ready without
  * glReadPixels (whose rows would come bottom-up) or a flip. GL entry points are the ones libOSMesa
  * exports (GL_GLEXT_PROTOTYPES); linking libGL as well would route them to a GLX dispatch
@@ -570,6 +571,8 @@ static void scene_box(const FloatBuf* b, const float m[16], int w, int h, int bo
             lo[k] = fminf(lo[k], c), hi[k] = fmaxf(hi[k], c);
         }
     }
+    for (int k = 0; k < 2; k++) /* off-screen vertices: the image's edge will do */
+        lo[k] = fmaxf(lo[k], -1.5f), hi[k] = fminf(hi[k], 1.5f);
     box[0] = (int)floor(0.5 * (lo[0] + 1.0) * w), box[1] = (int)floor(0.5 * (lo[1] + 1.0) * h);
     box[2] = (int)ceil(0.5 * (hi[0] + 1.0) * w), box[3] = (int)ceil(0.5 * (hi[1] + 1.0) * h);
 }
