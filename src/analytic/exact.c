@@ -42,6 +42,7 @@ typedef struct Modal {
     double off[3];
     bool act[3];
     bool tied; /* some body moves with another's group */
+    bool all_free; /* every body active and untied: an event's terms are all modal */
 } Modal;
 
 /* g(tau) = p0 + p1 tau + p2 tau^2 + sum_k A_k cos + B_k sin */
@@ -49,7 +50,7 @@ typedef struct GForm {
     double p0, p1, p2;
     double A[3], B[3];
     double R[3];        /* sqrt(A^2 + B^2) */
-    double L2, L3, L4;  /* bounds on |g''|, |g'''| and |g''''| */
+    double L2;          /* bound on |g''| (gform_bound: on |g'''| and |g''''|) */
     double scale;       /* magnitude of the terms, for the noise floor */
     int osc[3], nosc;   /* the oscillating modes with a term in g (A or B non-zero) */
     /* increment form (g starts at zero): g = g0 + g1 tau + p2 tau^2 + sum_k A_k (cos - 1) +
@@ -118,30 +119,42 @@ void mole_sym_eigen(int n, const double Ain[3][3], double lambda[3], double V[3]
         jacobi(n, A, lambda, V);
 }
 
-/* the eigen-decomposition of A, reused when the last regime had the same A */
+/* the eigen-decomposition of A, reused when a recent regime had the same A (MOLE_EIGEN_CACHE) */
 static void eigen_cached(ExactCache* cache, int n, const double A[3][3], double lambda[3],
                          double V[3][3])
 {
-    if (cache && cache->valid && cache->n == n && memcmp(cache->A, A, sizeof cache->A) == 0) {
-        memcpy(lambda, cache->lambda, sizeof cache->lambda);
-        memcpy(V, cache->V, sizeof cache->V);
+    if (!cache) {
+        mole_sym_eigen(n, A, lambda, V);
         return;
     }
-    mole_sym_eigen(n, A, lambda, V);
-    if (cache) {
-        cache->n = n;
-        memcpy(cache->A, A, sizeof cache->A);
-        memcpy(cache->lambda, lambda, sizeof cache->lambda);
-        memcpy(cache->V, V, sizeof cache->V);
-        cache->valid = true;
+    /* the newest entries first: a regime met again is most often the last one. A is compared
+     * bit for bit; its first entry alone (an inlined 8-byte compare) turns most others away */
+    for (int age = 1; age <= MOLE_EIGEN_CACHE; age++) {
+        int e = cache->next - age < 0 ? cache->next - age + MOLE_EIGEN_CACHE : cache->next - age;
+        if (cache->valid[e] && cache->n[e] == n &&
+            memcmp(&cache->A[e][0][0], &A[0][0], sizeof(double)) == 0 &&
+            memcmp(cache->A[e], A, sizeof cache->A[e]) == 0) {
+            memcpy(lambda, cache->lambda[e], sizeof cache->lambda[e]);
+            memcpy(V, cache->V[e], sizeof cache->V[e]);
+            return;
+        }
     }
+    mole_sym_eigen(n, A, lambda, V);
+    int e = cache->next;
+    cache->next = (e + 1) % MOLE_EIGEN_CACHE;
+    cache->n[e] = n;
+    memcpy(cache->A[e], A, sizeof cache->A[e]);
+    memcpy(cache->lambda[e], lambda, sizeof cache->lambda[e]);
+    memcpy(cache->V[e], V, sizeof cache->V[e]);
+    cache->valid[e] = true;
 }
 
 /* false when the decomposition is not finite (a mass or stiffness so extreme that
  * K / M overflows, e.g. M0 = 1e-300 kg against k1 = 8500 N/m) */
 static bool modal_init(ExactCache* cache, const Dynamics* d, const double y0[Y_N], Modal* m)
 {
-    memset(m, 0, sizeof *m);
+    /* every field is written below (the mode tables for the n modes the regime has) */
+    m->n = 0;
     memcpy(m->y0, y0, sizeof m->y0);
     for (int i = 0; i < 3; i++) {
         m->rep[i] = mole_dyn_rep(d, i);
@@ -155,13 +168,16 @@ static bool modal_init(ExactCache* cache, const Dynamics* d, const double y0[Y_N
     for (int i = 0; i < 3; i++)
         m->idx[i] = m->idx[m->rep[i]];
     int n = m->n;
+    bool tied = d->follow[0] || d->follow[1] || d->follow[2];
+    m->tied = tied;
+    m->all_free = n == 3;
     double sq[3], A[3][3] = {{0}}, Fe[3], Kr[3][3];
     for (int i = 0; i < n; i++) {
         int bi = m->dof[i];
         /* a group's mass and load: its carrier first, then the bodies tied to it */
         int member[3], nm = 0;
         member[nm++] = bi;
-        for (int b = 0; b < 3; b++)
+        for (int b = 0; tied && b < 3; b++)
             if (b != bi && m->act[b] && m->rep[b] == bi)
                 member[nm++] = b;
         double mass = 0.0;
@@ -182,8 +198,6 @@ static bool modal_init(ExactCache* cache, const Dynamics* d, const double y0[Y_N
         }
         sq[i] = sqrt(mass);
     }
-    bool tied = d->follow[0] || d->follow[1] || d->follow[2];
-    m->tied = tied;
     for (int i = 0; i < n; i++) {
         for (int j = 0; j < n; j++) {
             /* a group's stiffness: the sum over its members' rows and columns */
@@ -203,7 +217,7 @@ static bool modal_init(ExactCache* cache, const Dynamics* d, const double y0[Y_N
      * the stiffness over the mass they came from */
     double lmax = 0.0;
     for (int k = 0; k < n; k++)
-        lmax = fmax(lmax, fabs(lambda[k]));
+        lmax = mole_max(fabs(lambda[k]), lmax); /* a NaN eigenvalue leaves lmax, as fmax */
     if (tied) {
         double kmax = 0.0, mmin = INFINITY;
         for (int b = 0; b < 3; b++) {
@@ -213,6 +227,7 @@ static bool modal_init(ExactCache* cache, const Dynamics* d, const double y0[Y_N
         }
         lmax = fmax(lmax, kmax / mmin);
     }
+    memset(m->T, 0, sizeof m->T); /* the columns of missing modes stay zero (gform_init) */
     for (int k = 0; k < n; k++) {
         double eta = 0, deta = 0, load = 0;
         for (int i = 0; i < n; i++) {
@@ -225,6 +240,7 @@ static bool modal_init(ExactCache* cache, const Dynamics* d, const double y0[Y_N
         /* K is positive semi-definite; eigenvalues at rounding level are rigid modes */
         m->zero[k] = !(lambda[k] > 1e-10 * lmax);
         if (m->zero[k]) {
+            m->omega[k] = 0.0;
             m->P[k] = eta;
             m->C[k] = deta;
             m->S[k] = load;
@@ -235,21 +251,36 @@ static bool modal_init(ExactCache* cache, const Dynamics* d, const double y0[Y_N
             m->C[k] = eta - m->P[k];
             m->S[k] = deta / w;
         }
-        bool finite = isfinite(m->P[k]) && isfinite(m->C[k]) && isfinite(m->S[k]) &&
-                      isfinite(m->omega[k]);
+        /* all finite, without a branch each: x - x is 0 for a finite x, NaN otherwise */
+        double nf = (m->P[k] - m->P[k]) + (m->C[k] - m->C[k]) + (m->S[k] - m->S[k]) +
+                    (m->omega[k] - m->omega[k]);
         for (int i = 0; i < n; i++)
-            finite = finite && isfinite(m->T[i][k]);
-        if (!finite)
+            nf += m->T[i][k] - m->T[i][k];
+        if (!(nf == 0.0))
             return false;
     }
     return true;
 }
 
-static void modal_trig(const Modal* m, double tau, double c[3], double s[3])
+/* cos and sin of the modes' phases at tau as the marcher's last evaluation computed them
+ * (have[k]: mode k was among them): an event's state is taken where its function was last
+ * evaluated, so its trigonometry is known there */
+typedef struct TrigMemo {
+    double tau;
+    double c[3], s[3];
+    bool have[3];
+} TrigMemo;
+
+/* memo: nullable, used where it holds tau's values */
+static void modal_trig(const Modal* m, double tau, const TrigMemo* memo, double c[3], double s[3])
 {
+    bool known = memo && memo->tau == tau;
     for (int k = 0; k < m->n; k++) {
         if (m->zero[k]) {
             c[k] = s[k] = 0.0;
+        } else if (known && memo->have[k]) {
+            c[k] = memo->c[k];
+            s[k] = memo->s[k];
         } else {
             double ph = m->omega[k] * tau;
             c[k] = cos(ph);
@@ -258,10 +289,41 @@ static void modal_trig(const Modal* m, double tau, double c[3], double s[3])
     }
 }
 
-static void modal_state(const Modal* m, double tau, double y[Y_N])
+/* the velocity of body b at tau alone, by modal_state's arithmetic (the terms it leaves out
+ * are exact zeros) */
+static double modal_velocity(const Modal* m, double tau, int b)
+{
+    if (!m->act[b])
+        return m->y0[3 + b];
+    int i = m->idx[b]; /* a tied body moves with its carrier's row */
+    double v = 0;
+    for (int k = 0; k < m->n; k++) {
+        if (m->T[i][k] == 0.0)
+            continue;
+        double deta;
+        if (m->zero[k]) {
+            deta = m->C[k] + m->S[k] * tau;
+        } else {
+            double w = m->omega[k], ph = w * tau;
+            deta = w * (m->S[k] * cos(ph) - m->C[k] * sin(ph));
+        }
+        v += m->T[i][k] * deta;
+    }
+    return v;
+}
+
+/* the housing's velocity at the i-th extremum of ev passed in this segment, NAN where ev
+ * says the driver does not take it */
+static double extremum_velocity(const Modal* m, const EventFn* ev, double tau, int i)
+{
+    return ev->first_unused == (i % 2 == 0) ? NAN : modal_velocity(m, tau, 2);
+}
+
+/* memo: nullable (modal_trig) */
+static void modal_state(const Modal* m, double tau, const TrigMemo* memo, double y[Y_N])
 {
     double c[3], s[3], eta[3], deta[3];
-    modal_trig(m, tau, c, s);
+    modal_trig(m, tau, memo, c, s);
     for (int k = 0; k < m->n; k++) {
         if (m->zero[k]) {
             eta[k] = m->P[k] + m->C[k] * tau + 0.5 * m->S[k] * tau * tau;
@@ -293,30 +355,58 @@ static void modal_state(const Modal* m, double tau, double y[Y_N])
 
 static void gform_init(const Modal* m, const EventFn* ev, GForm* g)
 {
-    memset(g, 0, sizeof *g);
     g->p0 = ev->c;
+    g->p1 = g->p2 = 0.0;
+    g->L2 = 0.0;
     g->scale = fabs(ev->c);
-    for (int j = 0; j < Y_N; j++) {
-        if (!m->act[j % 3]) {
-            g->p0 += ev->a[j] * m->y0[j];
-            g->scale += fabs(ev->a[j] * m->y0[j]);
-        } else if (j < 3 && m->rep[j] != j) {
-            g->p0 += ev->a[j] * m->off[j]; /* a tied body: its carrier plus the offset */
-            g->scale += fabs(ev->a[j] * m->off[j]);
-        }
+    g->nosc = 0;
+    g->increment = false;
+    /* the event's terms on the mode rows, al_k = sum ax T[rx][k] and be_k = sum av T[rv][k]:
+     * the carriers in row (= body) order, then the tied bodies. Coefficients that are zero
+     * are left out (an event names one to four of the six): they would add exact zeros. */
+    double ax[3], av[3];
+    int rx[3], rv[3], nx = 0, nv = 0;
+    for (int b = 0; b < 3; b++) {
+        if (!m->act[b] || m->rep[b] != b)
+            continue;
+        if (ev->a[b] != 0.0)
+            ax[nx] = ev->a[b], rx[nx++] = m->idx[b];
+        if (ev->a[3 + b] != 0.0)
+            av[nv] = ev->a[3 + b], rv[nv++] = m->idx[b];
     }
-    for (int k = 0; k < m->n; k++) {
-        double al = 0, be = 0;
-        for (int i = 0; i < m->n; i++) {
-            al += ev->a[m->dof[i]] * m->T[i][k];
-            be += ev->a[3 + m->dof[i]] * m->T[i][k];
-        }
+    if (!m->all_free) {
         for (int b = 0; m->tied && b < 3; b++) {
-            if (m->act[b] && m->rep[b] != b) {
-                al += ev->a[b] * m->T[m->idx[b]][k];
-                be += ev->a[3 + b] * m->T[m->idx[b]][k];
+            if (!m->act[b] || m->rep[b] == b)
+                continue;
+            if (ev->a[b] != 0.0)
+                ax[nx] = ev->a[b], rx[nx++] = m->idx[b];
+            if (ev->a[3 + b] != 0.0)
+                av[nv] = ev->a[3 + b], rv[nv++] = m->idx[b];
+        }
+        for (int j = 0; j < Y_N; j++) {
+            if (ev->a[j] == 0.0)
+                continue;
+            if (!m->act[j % 3]) {
+                g->p0 += ev->a[j] * m->y0[j];
+                g->scale += fabs(ev->a[j] * m->y0[j]);
+            } else if (j < 3 && m->rep[j] != j) {
+                g->p0 += ev->a[j] * m->off[j]; /* a tied body: its carrier plus the offset */
+                g->scale += fabs(ev->a[j] * m->off[j]);
             }
         }
+    }
+    /* every mode at once (T's unused columns are zero), each in the order above */
+    double alk[3] = {0, 0, 0}, bek[3] = {0, 0, 0};
+    for (int q = 0; q < nx; q++)
+        for (int k = 0; k < 3; k++)
+            alk[k] += ax[q] * m->T[rx[q]][k];
+    for (int q = 0; q < nv; q++)
+        for (int k = 0; k < 3; k++)
+            bek[k] += av[q] * m->T[rv[q]][k];
+    for (int k = 0; k < 3; k++)
+        g->A[k] = g->B[k] = g->R[k] = 0.0;
+    for (int k = 0; k < m->n; k++) {
+        double al = alk[k], be = bek[k];
         if (m->zero[k]) {
             g->p0 += al * m->P[k] + be * m->C[k];
             g->p1 += al * m->C[k] + be * m->S[k];
@@ -330,14 +420,26 @@ static void gform_init(const Modal* m, const EventFn* ev, GForm* g)
             double R = sqrt(g->A[k] * g->A[k] + g->B[k] * g->B[k]);
             g->R[k] = R;
             g->L2 += w * w * R;
-            g->L3 += w * w * w * R;
-            g->L4 += w * w * w * w * R;
             g->scale += fabs(al * m->P[k]) + R;
             if (g->A[k] != 0.0 || g->B[k] != 0.0)
                 g->osc[g->nosc++] = k;
         }
     }
     g->L2 += 2.0 * fabs(g->p2);
+}
+
+/* the bounds L3 >= |g'''| (order 3) and L4 >= |g''''| (order 4), summed as L2 is: only a
+ * step off a zero needs them */
+static double gform_bound(const Modal* m, const GForm* g, int order)
+{
+    double L = 0.0;
+    for (int k = 0; k < m->n; k++) {
+        if (m->zero[k])
+            continue;
+        double w = m->omega[k];
+        L += order == 3 ? w * w * w * g->R[k] : w * w * w * w * g->R[k];
+    }
+    return L;
 }
 
 /* switches g to the increment form: its start value and slope straight from the state */
@@ -357,30 +459,11 @@ static void gform_increment(const Dynamics* d, const double y0[Y_N], const Event
     }
 }
 
-/* g, g', g'' at tau, and the noise floor of g there. Only the modes with a term in g are
- * summed: the others would add exact zeros; at tau = 0 (every event's first look) cos and sin
- * are 1 and 0 without the library's call. */
-static void gform_eval(const Modal* m, const GForm* g, double tau, double out[4])
+/* gform_eval in the increment form (a g that starts at zero; rare: out of line) */
+static void gform_eval_increment(const Modal* m, const GForm* g, double tau, double out[4])
 {
-    double v = g->p0 + (g->p1 + g->p2 * tau) * tau, d1 = g->p1 + 2.0 * g->p2 * tau,
-           d2 = 2.0 * g->p2;
+    double d2 = 2.0 * g->p2;
     double tail = fabs(g->p1 * tau) + fabs(g->p2) * tau * tau;
-    if (!g->increment) {
-        for (int i = 0; i < g->nosc; i++) {
-            int k = g->osc[i];
-            double w = m->omega[k], ph = w * tau;
-            double c = tau == 0.0 ? 1.0 : cos(ph), s = tau == 0.0 ? 0.0 : sin(ph);
-            double ac = g->A[k] * c + g->B[k] * s;
-            v += ac;
-            d1 += w * (g->B[k] * c - g->A[k] * s);
-            d2 -= w * w * ac;
-        }
-        out[0] = v;
-        out[1] = d1;
-        out[2] = d2;
-        out[3] = NOISE_REL * (g->scale + tail);
-        return;
-    }
     double inc = g->g0 + (g->g1 + g->p2 * tau) * tau, dinc = g->g1 + 2.0 * g->p2 * tau;
     double inc_scale = g->scale0;
     for (int i = 0; i < g->nosc; i++) {
@@ -400,6 +483,50 @@ static void gform_eval(const Modal* m, const GForm* g, double tau, double out[4]
     out[3] = NOISE_REL * (inc_scale + tail);
 }
 
+/* g, g', g'' at tau, and the noise floor of g there. Only the modes with a term in g are
+ * summed: the others would add exact zeros; at tau = 0 (every event's first look) cos and sin
+ * are 1 and 0 without the library's call. Inline: the marcher's loop is mostly this. */
+static inline void gform_eval_memo(const Modal* m, const GForm* g, double tau, double out[4],
+                                   TrigMemo* memo)
+{
+    if (g->increment) {
+        gform_eval_increment(m, g, tau, out);
+        if (memo)
+            memo->tau = NAN;
+        return;
+    }
+    if (memo) {
+        memo->tau = tau;
+        memo->have[0] = memo->have[1] = memo->have[2] = false;
+    }
+    double v = g->p0 + (g->p1 + g->p2 * tau) * tau, d1 = g->p1 + 2.0 * g->p2 * tau,
+           d2 = 2.0 * g->p2;
+    double tail = fabs(g->p1 * tau) + fabs(g->p2) * tau * tau;
+    for (int i = 0; i < g->nosc; i++) {
+        int k = g->osc[i];
+        double w = m->omega[k], ph = w * tau;
+        double c = tau == 0.0 ? 1.0 : cos(ph), s = tau == 0.0 ? 0.0 : sin(ph);
+        double ac = g->A[k] * c + g->B[k] * s;
+        v += ac;
+        d1 += w * (g->B[k] * c - g->A[k] * s);
+        d2 -= w * w * ac;
+        if (memo) {
+            memo->c[k] = c;
+            memo->s[k] = s;
+            memo->have[k] = true;
+        }
+    }
+    out[0] = v;
+    out[1] = d1;
+    out[2] = d2;
+    out[3] = NOISE_REL * (g->scale + tail);
+}
+
+static inline void gform_eval(const Modal* m, const GForm* g, double tau, double out[4])
+{
+    gform_eval_memo(m, g, tau, out, NULL);
+}
+
 /* the noise floor of g at tau alone, as gform_eval's (no trigonometry needed) */
 static double gform_noise(const Modal* m, const GForm* g, double tau)
 {
@@ -416,6 +543,15 @@ static double gform_noise(const Modal* m, const GForm* g, double tau)
 static double safe_step(double g, double d1, double L2)
 {
     return mole_march_safe_step(g, d1, L2);
+}
+
+/* the marcher's first step from tau = 0, where g is v (above its noise floor), as the loop of
+ * mole_exact_segment takes it; 0 (the loop looks again and decides) when it is below the time's
+ * resolution (4e-16 (1 + tau) there) */
+static double first_step(const GForm* g, const double v[4])
+{
+    double h = safe_step(v[0], v[1], g->L2);
+    return h > 4e-16 ? h : 0.0;
 }
 
 double mole_march_step_off_zero(const MoleMarchForm* g, const double v[4], bool leave)
@@ -455,7 +591,7 @@ static double gform_noise_fn(const void* m, const void* g, double tau)
 
 static double step_off_zero(const Modal* m, const GForm* g, const double v[4], bool leave)
 {
-    MoleMarchForm f = {g->p1, g->L2, g->L3, g->scale, gform_noise_fn, m, g};
+    MoleMarchForm f = {g->p1, g->L2, gform_bound(m, g, 3), g->scale, gform_noise_fn, m, g};
     return mole_march_step_off_zero(&f, v, leave);
 }
 
@@ -481,8 +617,8 @@ static double step_off_leave(const Modal* m, const GForm* g, const double v[4])
 {
     double D[4] = {v[0], v[1], v[2], gform_d3(m, g)};
     double noise[4] = {v[3], NOISE_REL * (fabs(g->p1) + sqrt(g->L2 * g->scale)),
-                       NOISE_REL * g->L2, NOISE_REL * g->L3};
-    double L[5] = {0, 0, g->L2, g->L3, g->L4};
+                       NOISE_REL * g->L2, NOISE_REL * gform_bound(m, g, 3)};
+    double L[5] = {0, 0, g->L2, gform_bound(m, g, 3), gform_bound(m, g, 4)};
     for (int n = 1; n <= 3; n++) {
         if (!(D[n] > noise[n])) {
             if (D[n] < -noise[n] * (LEAVE_REL / NOISE_REL))
@@ -679,8 +815,9 @@ MoleStatus mole_exact_segment(void* ctx, const Dynamics* d, const EventFn* ev, i
                           d->mass[1], d->mass[2]);
     /* a phase w tau beyond 1e12 rad carries rounding of 1e-4 rad: the closed form (and any
      * engine) cannot resolve such a mode over the run, so refuse rather than guess */
+    double span = mole_max(tau_limit, 0.0);
     for (int k = 0; k < m.n; k++)
-        if (!m.zero[k] && !(m.omega[k] * fmax(tau_limit, 0.0) < 1e12))
+        if (!m.zero[k] && !(m.omega[k] * span < 1e12))
             return mole_error(err, MOLE_ERR_DIVERGED,
                               "a mode of %.3g rad/s cannot be resolved over %.3g s in double "
                               "precision (masses %g %g %g kg)", m.omega[k], tau_limit,
@@ -695,6 +832,7 @@ MoleStatus mole_exact_segment(void* ctx, const Dynamics* d, const EventFn* ev, i
     int fired = -1;
     double tau_fired = tau_limit;
     long evals = 0;
+    TrigMemo memo = {.tau = NAN};
     res->extremum_count = 0;
     for (int k = 0; k < nev && fired < 0; k++) {
         gform_init(&m, &ev[k], &gf[k]);
@@ -708,25 +846,30 @@ MoleStatus mole_exact_segment(void* ctx, const Dynamics* d, const EventFn* ev, i
                          : br[k].lo >= 0 ? KNOWN : MARCH;
             next[k] = how[k] == MARCH ? 0.0 : br[k].lo;
         }
-        if (v[0] > v[3])
+        if (v[0] > v[3]) {
+            if (how[k] == MARCH)
+                next[k] = first_step(&gf[k], v);
             continue;
+        }
         /* g starts at zero (the housing's velocity as it starts to slip): from here on it is
          * evaluated in the increment form, whose noise floor starts at that of a . y0 + c */
         gform_increment(d, y0, &ev[k], &gf[k]);
         gform_eval(&m, &gf[k], 0.0, v);
-        if (v[0] > v[3] && !ev[k].leave_start)
-            continue; /* clear of zero in the finer form: marched in it from here */
+        if (v[0] > v[3] && !ev[k].leave_start) {
+            next[k] = first_step(&gf[k], v); /* clear of zero in the finer form: marched in it */
+            continue;
+        }
         /* an event to leave: the longest certified start (a second derivative at its noise
          * floor would otherwise certify a few ulps and the marcher stall at the zero), also
          * when the increment form already sees g a few ulps above zero */
         double h = v[0] > v[3] ? 0.0 : step_off_zero(&m, &gf[k], v, ev[k].leave_start);
         double wmax = 0.0;
         for (int j = 0; j < m.n; j++)
-            wmax = fmax(wmax, m.omega[j]);
+            wmax = mole_max(wmax, m.omega[j]);
         if (ev[k].leave_start && !(h * wmax >= 1e-6)) /* none, or a stall-sized start */
             h = fmax(h, step_off_leave(&m, &gf[k], v));
         if (h > 0 || v[0] > v[3]) {
-            next[k] = h;
+            next[k] = h > 0 ? h : first_step(&gf[k], v);
         } else {
             fired = k;
             tau_fired = 0.0;
@@ -748,7 +891,9 @@ MoleStatus mole_exact_segment(void* ctx, const Dynamics* d, const EventFn* ev, i
         if (how[k] == KNOWN) {
             if (ev[k].extremum && res->extremum_count < MAX_EXTREMA) {
                 /* an extremum: -g rises from it to the next one */
-                modal_state(&m, next[k], res->extremum_y[res->extremum_count++]);
+                res->extremum_v2[res->extremum_count] = extremum_velocity(&m, &ev[k], next[k],
+                                                                          res->extremum_count);
+                res->extremum_count++;
                 gform_negate(&gf[k]);
                 sn[k].A = -sn[k].A, sn[k].B = -sn[k].B;
                 sn[k].psi += sn[k].psi > 0 ? -MOLE_PI : MOLE_PI;
@@ -772,18 +917,38 @@ MoleStatus mole_exact_segment(void* ctx, const Dynamics* d, const EventFn* ev, i
             tau_fired = next[k];
             break;
         }
-        if (++evals > MAX_EVALS)
-            return mole_error(err, MOLE_ERR_DIVERGED,
-                              "the event locator did not converge near t = %.9g s", t0 + next[k]);
-        gform_eval(&m, &gf[k], next[k], v);
-        double h = v[0] <= v[3] ? 0.0 : safe_step(v[0], v[1], gf[k].L2);
-        if (h > 4e-16 * (1.0 + next[k])) {
-            next[k] += h;
-            continue;
+        /* k is marched while it stays first in line, the one the scan above would pick:
+         * before every earlier event's next, at most every later one's and tau_limit */
+        double before = INFINITY, upto = tau_limit;
+        for (int j = 0; j < nev; j++) {
+            if (j < k)
+                before = mole_min(before, next[j]);
+            else if (j > k)
+                upto = mole_min(upto, next[j]);
         }
+        double h;
+        bool root = false;
+        while (!root) {
+            if (++evals > MAX_EVALS)
+                return mole_error(err, MOLE_ERR_DIVERGED,
+                                  "the event locator did not converge near t = %.9g s",
+                                  t0 + next[k]);
+            gform_eval_memo(&m, &gf[k], next[k], v, &memo);
+            h = v[0] <= v[3] ? 0.0 : safe_step(v[0], v[1], gf[k].L2);
+            root = !(h > 4e-16 * (1.0 + next[k]));
+            if (!root) {
+                next[k] += h;
+                if (!(next[k] < before && next[k] <= upto))
+                    break; /* another event is first in line now */
+            }
+        }
+        if (!root)
+            continue;
         /* a root (or a tangency at the noise floor, as good as one) */
         if (ev[k].extremum && res->extremum_count < MAX_EXTREMA) {
-            modal_state(&m, next[k], res->extremum_y[res->extremum_count++]);
+            res->extremum_v2[res->extremum_count] = extremum_velocity(&m, &ev[k], next[k],
+                                                                      res->extremum_count);
+            res->extremum_count++;
             gform_negate(&gf[k]);
             for (int i = 0; i < 3; i++)
                 v[i] = -v[i];
@@ -799,12 +964,12 @@ MoleStatus mole_exact_segment(void* ctx, const Dynamics* d, const EventFn* ev, i
     res->fired = fired;
     res->t = t0 + tau_fired;
     res->steps = evals;
-    modal_state(&m, tau_fired, res->y);
+    modal_state(&m, tau_fired, &memo, res->y);
     if (traj) {
         double ys[Y_N];
         for (double ts = mole_traj_next_time(traj); ts < res->t && traj->count < traj->capacity;
              ts = mole_traj_next_time(traj)) {
-            modal_state(&m, ts - t0, ys);
+            modal_state(&m, ts - t0, NULL, ys);
             mole_traj_push(traj, ts, ys, NULL);
         }
     }

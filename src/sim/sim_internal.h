@@ -14,6 +14,7 @@ enum { INNER_HS = 0, INNER_PLUG = 1 };
 
 #define BAR_CONTACTS_MAX 4   /* a lying cylinder on a box: ODE returns 2 (one per end) */
 #define ANVIL_CONTACTS_MAX 8 /* coaxial faces: ODE returns a ring of 8 */
+#define SIM_PAIRS_MAX 4      /* collidable geom pairs: tube-bar and hammer-anvil */
 
 /* surface layer and push-out cap (design.md 6: without them resting contacts launch bodies) */
 #define SIM_SURFACE_LAYER 1e-6   /* m */
@@ -61,16 +62,20 @@ typedef struct OdeSim {
     MoleGeometry geo;
     bool naive;
     dWorldID world;
-    dSpaceID space;
+    /* the geom pairs whose category and collide bits match (no ODE space: collide() tests
+     * them directly, by ODE's own rule) */
+    dGeomID pair[SIM_PAIRS_MAX][2];
+    int pair_count;
     dJointGroupID contact_group;
     dThreadingImplementationID threading;
+    bool abandoned; /* a step ODE failed inside (trap.c): its threading cannot be freed */
     dBodyID body[3];
     dGeomID bar, tube, anvil, plug, supp_geom, hammer_geom;
     double bar_length, bar_x; /* m, the bar's length and where its centre is now */
     double bar_cfm;           /* m/N, CFM of the housing-bar contacts */
     dJointID slider[2]; /* suppressor and hammer on the housing's axis */
     dJointID motor;     /* regolith: world linear motor on the housing, NULL when N = 0 */
-    /* contacts found by the near callback in this step (joints are made from them once the
+    /* contacts found by the collision pass in this step (joints are made from them once the
      * step's length is known), with the joints' force feedback */
     int bar_count;
     dContactGeom bar_geom[BAR_CONTACTS_MAX];
@@ -121,8 +126,17 @@ MoleStatus ode_sim_init(OdeSim* s, const MoleParams* p, bool naive, MoleError* e
 void ode_sim_deinit(OdeSim* s);
 
 /* one step of nominal length h: collision pass, the step landing on an impact (unless
- * naive), spring forces, regolith, dWorldStep */
-void ode_sim_step(OdeSim* s, double h, OdeStepInfo* info);
+ * naive), spring forces, regolith, dWorldStep. False when ODE failed inside it (its internal
+ * error in why): the scene is then only fit for ode_sim_deinit. */
+bool ode_sim_step(OdeSim* s, double h, OdeStepInfo* info, char* why, size_t why_size);
+
+/* fn(arg) with ODE's error and debug handlers turned from abort() into a false return
+ * (src/sim/trap.c), the message in why */
+bool ode_trap_call(void (*fn)(void*), void* arg, char* why, size_t why_size);
+
+/* a threading implementation left mid-step by a trapped failure: ODE asserts if it is
+ * freed, so it is kept (reachable, not leaked) for the process's life */
+void ode_trap_keep(dThreadingImplementationID threading);
 
 /* displacements from release along the bar (m) and the bodies' current velocities (m/s).
  * dWorldStep is symplectic Euler: the velocity of a body is its mean over the last step. */
