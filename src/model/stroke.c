@@ -171,6 +171,14 @@ bool mole_rest_proven(const MoleParams* p, const double y[6], const MoleRestLoad
         if (freeb[b])
             E += 0.5 * (b ? p->M1 : p->M0) * y[3 + b] * y[3 + b];
     double x0 = y[0], x1 = y[1], x2 = y[2];
+    if (r->e_rel > 0) {
+        /* the springs' least energy over the free coordinates: 0 with both free (the hammer
+         * lets k1 go); with the hammer resting, at k0 (z - x2) + k1 (z - b)_+ = 0 */
+        double b = x1 - p->preload, vmin = 0.0;
+        if (!freeb[1] && x2 > b)
+            vmin = 0.5 * p->k0 * p->k1 / (p->k0 + p->k1) * (x2 - b) * (x2 - b);
+        E += r->e_rel * fmax(E - vmin, 0.0);
+    }
     const double margin = 1.0 - 1e-9; /* rounding of the energies */
     double Fmax;
     if (freeb[0] && freeb[1]) {

@@ -46,6 +46,7 @@ typedef struct Driver {
     bool pending_stop;         /* full stroke: a stop at t_n, stick or slip decided next */
     bool hammer_on;            /* full stroke: the hammer rests on the anvil in this step */
     double h_nm1, h_nm2;
+    double h;    /* s, the stroke's step (the landings shorten some) */
     int dir; /* housing: 0 stuck, +1/-1 sliding */
     bool paper;        /* p->stop is the paper's rule */
     bool free_housing; /* f = 0: nothing holds the housing before the impact */
@@ -57,6 +58,13 @@ typedef struct Driver {
     Sample prev;    /* the last complete sample (state at t_n-1) */
     Sample last;    /* the newest sample (state at t_n) */
     double residual; /* J, the largest |energy balance| so far */
+    /* full stroke: the first fast impact a closed contact took without its bounce (t NAN:
+     * none) */
+    struct {
+        double t, closing; /* s; m/s, its approach or the speed its impulse gave */
+        MoleContact contact;
+        bool shared; /* inside another contact's impulse sub-step */
+    } missed;
     MoleSettleHistory settle; /* full stroke: the housing's stops and impacts */
     MoleOdeStats stats;
 } Driver;
@@ -152,21 +160,50 @@ static MoleStatus fail(Driver* d, MoleError* err, const char* what)
                       d->t_n, d->stats.steps, d->s->h_prev, what);
 }
 
+/* the square of a bound on the fastest frequency of the three bodies on their springs
+ * (rad/s)^2: each row's stiffness over its mass, twice (Gershgorin) */
+static double fastest_w2(const MoleParams* p)
+{
+    return fmax(2.0 * (p->k0 + p->k1) / p->M0, fmax(2.0 * p->k1 / p->M1, 2.0 * p->k0 / p->M2));
+}
+
+/* the suppressor rests on the rear plug: at it (within the contacts' surface layer), moving
+ * with the housing, and pressed onto it by the springs (the brake spring pulls it forward
+ * by k0 plug_gap, the force spring pushes it back by k1 c; a soil's weight along the axis) */
+static bool supp_on_plug(const Driver* d, const Sample* cur, const OdeStepInfo* info)
+{
+    const MoleParams* p = &d->s->p;
+    const double* y = cur->y;
+    if (info->impulse || y[B_SUPP] - y[B_HOUSING] + p->plug_gap > SIM_SURFACE_LAYER ||
+        fabs(y[3 + B_SUPP] - y[3 + B_HOUSING]) >= MOLE_REST_SPEED)
+        return false;
+    double c = ode_sim_compression(d->s, y);
+    double push = -p->k0 * (y[B_SUPP] - y[B_HOUSING]) - p->k1 * fmax(c, 0.0) +
+                  (d->s->soil_on ? p->M0 * d->s->g_axis : 0.0);
+    return push < 0;
+}
+
 /* the full stroke's rest: the housing is stuck and provably cannot slip again, by the exact
  * engine's proof (mole_rest_proven: energy barriers against every contact that could strike
  * it, the largest force on it below the static limit, a soil's gravity and tip included),
- * with the hammer counted as resting on the anvil while their contact persists */
+ * with the hammer counted as resting on the anvil and the suppressor on the plug while their
+ * contacts persist. The state is a leapfrog's: its energy read at a step time swings by up to
+ * (w h)^2 / 4 of the oscillation's about the one leapfrog keeps, which lies as far from the
+ * true one, so the proof must hold for that much more (a barrier passed by less is decided by
+ * the step, not the physics: a suppressor bouncing on the plug at 2 mm/s seen at rest) */
 static bool at_rest(const Driver* d, const Sample* cur, const OdeStepInfo* info)
 {
     const MoleParams* p = &d->s->p;
     if (d->dir != 0 || d->pending_stop)
         return false;
-    (void)info;
     const OdeSim* s = d->s;
+    double wh2 = fastest_w2(p) * d->h * d->h;
     MoleRestLoads r = {.hammer_on = d->hammer_on,
+                       .supp_on = supp_on_plug(d, cur, info),
                        .fs = mole_params_static_friction(p, cur->y[B_HOUSING]) + s->soil.R_shaft,
                        .g_axis = s->soil_on ? s->g_axis : 0.0,
-                       .F_group = ode_sim_group_load(s, cur->y, d->hammer_on)};
+                       .F_group = ode_sim_group_load(s, cur->y, d->hammer_on),
+                       .e_rel = 0.5 * wh2};
     return mole_rest_proven(p, cur->y, &r);
 }
 
@@ -188,7 +225,7 @@ static void finish(Driver* d, MoleEnd end, double t, double x2)
 
 double mole_ode_default_dt(const MoleParams* p)
 {
-    double w2 = fmax(2.0 * (p->k0 + p->k1) / p->M0, fmax(2.0 * p->k1 / p->M1, 2.0 * p->k0 / p->M2));
+    double w2 = fastest_w2(p);
     double w_table2 = sqrt(2.0 * (9.5 + 9.5) * MOLE_N_PER_MM / 0.1); /* 616 rad/s */
     double w = sqrt(w2);
     double h = w > w_table2 ? MOLE_ODE_DEFAULT_DT * w_table2 / w : MOLE_ODE_DEFAULT_DT;
@@ -271,6 +308,7 @@ static void start_driver(Driver* d, OdeSim* sim, const MoleRunOptions* opt, Mole
     }
     d->max_backward = 0;
     d->t_cross = NAN;
+    d->missed.t = NAN;
     d->g_prev = -1;
     d->prev.t = 0;
     if (opt && opt->start) {
@@ -653,6 +691,60 @@ static void shift_history(Driver* d, const OdeStepInfo* info, const Sample* cur,
     d->t_n += info->h;
 }
 
+/* the full stroke's contacts take their bounce only in an impulse sub-step, on the step that
+ * closes them, one at a time; one that was closed already stays plastic (a resting contact
+ * must not chatter). When a closed contact is struck again within a step of an impact on
+ * another (the housing squeezed between the hammer on the anvil and the suppressor on the
+ * plug, which the exact engine resolves as impacts in turn, src/analytic/fullstroke.c), it
+ * takes a fast approach plastically where the model bounces it: in a later step, or inside
+ * the other's impulse sub-step, whose constraint solve shares the impulse with it. A missed
+ * impact, and a wrong stroke from there (measured: S 4.65 mm against an exact 1.47, with the
+ * same S at dt and dt/2). The first one faster than MOLE_FAST_IMPACT whose rebound would not
+ * be resting is kept; the stroke is then no answer (run_at). u: the velocities at the step's
+ * start (the last step's means, or those after an impulse sub-step). */
+static void watch_missed(Driver* d, const OdeStepInfo* info)
+{
+    const MoleParams* p = &d->s->p;
+    if (d->paper || !isnan(d->missed.t) || d->stats.steps <= 1)
+        return;
+    const double* u = d->u_nm1;
+    double w[MOLE_CONTACT_COUNT] = {0}, e[MOLE_CONTACT_COUNT] = {p->e, p->e_hs, p->e_plug};
+    static const int pos[MOLE_CONTACT_COUNT] = {B_HAMMER, B_HAMMER, B_SUPP},
+                     neg[MOLE_CONTACT_COUNT] = {B_HOUSING, B_SUPP, B_HOUSING};
+    const double m[3] = {p->M0, p->M1, p->M2};
+    bool closed[MOLE_CONTACT_COUNT] = {info->anvil_contact, info->inner_closed[INNER_HS],
+                                       info->inner_closed[INNER_PLUG]};
+    double J[MOLE_CONTACT_COUNT] = {info->anvil_impulse, info->inner_impulse[INNER_HS],
+                                    info->inner_impulse[INNER_PLUG]};
+    if (info->impulse) {
+        /* another closed contact whose bodies were not moving together: the speed its share
+         * of the impulse gave them, J over their reduced mass */
+        for (int c = 0; c < MOLE_CONTACT_COUNT; c++)
+            if (c != info->impulse_contact && closed[c] &&
+                !(c > 0 && info->inner_impact[c - 1]) && fabs(u[pos[c]] - u[neg[c]]) >= MOLE_REST_SPEED)
+                w[c] = fabs(J[c]) * (1.0 / m[pos[c]] + 1.0 / m[neg[c]]);
+    } else {
+        /* the anvil closed in this step and the last; the inner ones (gap
+         * x_pos - x_neg + G <= 0) at t_n and t_n-1: their approach now */
+        if (info->anvil_contact && d->impulse_nm1)
+            w[MOLE_CONTACT_ANVIL] = u[B_HAMMER] - u[B_HOUSING];
+        for (int c = 1; c < MOLE_CONTACT_COUNT; c++) {
+            double G = c == MOLE_CONTACT_SUPPRESSOR ? p->hs_gap : p->plug_gap;
+            if (!info->inner_impact[c - 1] && d->x_n[pos[c]] - d->x_n[neg[c]] + G <= 0 &&
+                d->x_nm1[pos[c]] - d->x_nm1[neg[c]] + G <= 0)
+                w[c] = u[neg[c]] - u[pos[c]];
+        }
+    }
+    for (int c = 0; c < MOLE_CONTACT_COUNT; c++)
+        if (w[c] > MOLE_FAST_IMPACT && e[c] * w[c] >= MOLE_REST_SPEED) {
+            d->missed.t = d->t_n;
+            d->missed.closing = w[c];
+            d->missed.contact = (MoleContact)c;
+            d->missed.shared = info->impulse;
+            return;
+        }
+}
+
 /* one pass of the stroke loop: a step of the scene, then every event it may have crossed.
  * Returns MOLE_OK to go on (the stroke's end is in out->end), or a guard's failure. */
 static MoleStatus advance(Driver* d, double h, MoleError* err)
@@ -677,6 +769,7 @@ static MoleStatus advance(Driver* d, double h, MoleError* err)
     if (cur.t > 0)
         record(d, &cur);
     track_vmax(d, &info, u_n, &cur);
+    watch_missed(d, &info);
     watch_release(d, &info, x_np1);
     watch_impact(d, &info, x_np1);
     if (watch_housing(d, &info, u_n, x_np1) || watch_rest(d, &cur, &info))
@@ -739,6 +832,7 @@ static MoleStatus run_at(const MoleParams* p, const MoleRunOptions* opt, bool na
     ode_sim_set_start(&sim, opt ? opt->start : NULL);
     Driver d;
     start_driver(&d, &sim, opt, out);
+    d.h = h;
     while (st == MOLE_OK && out->end == MOLE_END_NONE) {
         /* the last step ends on t_max (a rounding's remainder of it counts as reached) */
         double left = p->t_max - d.t_n;
@@ -752,6 +846,17 @@ static MoleStatus run_at(const MoleParams* p, const MoleRunOptions* opt, bool na
                             max_steps, h, d.t_n, p->t_max);
         else
             st = advance(&d, fmin(h, left), err);
+    }
+    if (st == MOLE_OK && !isnan(d.missed.t)) {
+        st = mole_error(err, MOLE_ERR_LIMIT,
+                        "ode engine: at t = %.6g s the %s contact, still closed, %s %.3g m/s "
+                        "(dt %g s): impacts on two contacts within one step, which this engine "
+                        "resolves at once and not in turn; use --engine analytic",
+                        d.missed.t, mole_contact_name(d.missed.contact),
+                        d.missed.shared ? "took a share of another's impact worth"
+                                        : "was struck at",
+                        d.missed.closing, h);
+        out->end = MOLE_END_NONE; /* no answer: nothing to write */
     }
     if (st == MOLE_OK && !d.paper) {
         full_stroke_summary(&d);

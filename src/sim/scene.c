@@ -380,6 +380,7 @@ static void inner_contacts(OdeSim* s, const double x[3], const double u[3], int 
         s->inner_on[c] = g <= 0;
         if (!s->inner_on[c])
             continue;
+        info->inner_closed[c] = true;
         double bounce = 0.0;
         if (c == imp) {
             bounce = info->inner_resting[c] ? 0.0 : e[c];
@@ -935,7 +936,7 @@ void ode_sim_step(OdeSim* s, double h, OdeStepInfo* info)
     read_step(s, x, h, impulse, kick, info);
     info->impulse = impulse;
     for (int c = 0; c < 2 && s->full; c++)
-        if (info->inner_impact[c])
+        if (info->inner_closed[c])
             info->inner_impulse[c] = fabs(s->inner_fb[c].f1[0]) * h;
     if (s->soil_on) {
         /* the tip's plastic flow: past the quake the surface moves with the tip */

@@ -46,8 +46,9 @@ typedef struct OdeStepInfo {
     bool resting;         /* full stroke: that impact was plastic (rebound < MOLE_REST_SPEED) */
     /* full stroke: the inner contacts (INNER_HS, INNER_PLUG) closing in this step */
     bool inner_impact[2];
+    bool inner_closed[2];    /* the contact was closed in this step */
     double inner_closing[2]; /* m/s */
-    double inner_impulse[2]; /* N s */
+    double inner_impulse[2]; /* N s, on every closed one */
     bool inner_resting[2];
     /* full stroke, a step landed on a stop: the bodies' velocities now are the state's at the
      * step's end (leapfrog restarts from them with a half kick), and u_mean their means over

@@ -197,6 +197,9 @@ typedef struct MoleRestLoads {
     double F_group; /* N, the forces on the housing's group beside the springs and dashpots,
                        constant while it holds (its weight along the axis, the soil tip's
                        spring); 0 without a soil */
+    double e_rel;   /* how well the engine knows the free bodies' energy, relative to its
+                       part above their springs' minimum (an ODE step's resolution; 0 exact):
+                       the proof holds for that much more energy */
 } MoleRestLoads;
 
 /* the full stroke's end (README "The full stroke"): with the housing stuck, held up to the
