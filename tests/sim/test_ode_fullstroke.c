@@ -108,16 +108,20 @@ static void cross_check(void)
 /* the inner contacts: strokes far beyond Table 2 (tests/physics/test_fullstroke.c's wide
  * ranges: masses 0.01-10 kg, k 0.1-100 N/mm, c, G and the contact travels 1-200 mm, every
  * restitution random, mu_s up to 2 mu, 0.5 s) in which the exact engine has a
- * hammer-suppressor or suppressor-plug impact faster than 1 cm/s and is not chaotic. Measured
- * on the first 15 such strokes: S within 1% + 0.01 mm (same end) in 11, the same fast impacts
- * in 8, exit 1 in 1 (a step that does not settle), a wrong answer with exit 0 in 3 (two end at
- * rest where the exact engine reaches t_max or the reverse, one S 1.4% off). These ranges are
- * far from the ones the engine was checked on; issue 9 asks 95% on Table 2's ranges, where
- * the contacts never fire. The check holds a floor below that: agreement or exit 1 in at
- * least 70%. */
+ * hammer-suppressor or suppressor-plug impact faster than 1 cm/s and is not chaotic. Issue 13:
+ * ode either agrees (S within 1% + 0.01 mm, the same end) or exits 1 with the reason; a wrong
+ * answer with exit 0 is a failure, each one. Exit 1 is either no answer (the step does not
+ * settle, impacts on two contacts within one step, a guard) or t_max reached, whose state so
+ * far is written (run_at, cmd_run.c), counted apart when it disagrees. Measured: on the first
+ * 15 such strokes 12 agree (11 with the same fast impacts), 2 exit 1 with no answer, 1 at t_max
+ * where the exact engine rests; on 60 (MOLE_FULL=1) 38 agree (32), 20 exit 1 with no answer,
+ * 2 at t_max (one where the exact engine rests, one with S 4% off); none wrong with exit 0.
+ * Before this check (issue 13's work): 11 and 31 agreed, 3 and 19 did neither, of them 1 and 2
+ * with exit 0 (a rest where the exact engine reaches t_max, S 5% off). The floor on agreement
+ * only guards against an engine that refuses everything. */
 static void inner_contacts(void)
 {
-    int found = 0, s_ok = 0, imp_ok = 0, refused = 0;
+    int found = 0, s_ok = 0, imp_ok = 0, refused = 0, tmax_off = 0, wrong = 0;
     draw_rng = 12345; /* the same strokes whatever ran before */
     for (int i = 0; i < 400 && found < (getenv("MOLE_FULL") ? 60 : 15); i++) {
         MoleParams p = draw_wide();
@@ -140,24 +144,34 @@ static void inner_contacts(void)
         fast_impacts(&so, fo, sizeof fo);
         size_t nf = strlen(fa) < strlen(fo) ? strlen(fa) : strlen(fo);
         double tol = 0.01 * fabs(sa.displacement) + 0.01 * MOLE_MM;
-        bool s_same = (st_o == MOLE_OK || st_o == MOLE_ERR_LIMIT) && so.end == sa.end &&
+        /* t_max reached is exit 1 with the state so far: an answer when the exact engine
+         * reaches it too with the same S */
+        bool at_tmax = st_o == MOLE_ERR_LIMIT && so.end == MOLE_END_TMAX;
+        bool s_same = (st_o == MOLE_OK || at_tmax) && so.end == sa.end &&
                       fabs(so.displacement - sa.displacement) <= tol;
         bool imp_same = s_same && so.impacts_fast == sa.impacts_fast && strncmp(fa, fo, nf) == 0;
+        bool no_answer = st_o != MOLE_OK && !at_tmax;
         s_ok += s_same;
         imp_ok += imp_same;
-        bool no_answer = st_o != MOLE_OK && so.end != MOLE_END_TMAX;
         refused += no_answer;
+        tmax_off += at_tmax && !s_same;
+        wrong += st_o == MOLE_OK && !s_same;
         if (!s_same || !imp_same)
-            fprintf(stderr, "inner group %d: S %.6g / %.6g mm (%s / %s), fast %d / %d%s%s\n",
+            fprintf(stderr, "inner group %d: S %.6g / %.6g mm (%s / %s), fast %d / %d%s%s%s\n",
                     i, so.displacement / MOLE_MM, sa.displacement / MOLE_MM,
                     mole_end_name(so.end), mole_end_name(sa.end), so.impacts_fast,
-                    sa.impacts_fast, no_answer ? ": " : "", no_answer ? err.msg : "");
+                    sa.impacts_fast, st_o == MOLE_OK && !s_same ? ": WRONG WITH EXIT 0" : "",
+                    no_answer ? ": " : "", no_answer ? err.msg : "");
     }
     printf("inner contacts: %d strokes with a fast hammer-suppressor or suppressor-plug impact "
-           "(not chaotic): S within 1%% + 0.01 mm in %d, same fast impacts in %d, exit 1 in %d\n",
-           found, s_ok, imp_ok, refused);
+           "(not chaotic): S within 1%% + 0.01 mm and the same end in %d (the same fast "
+           "impacts in %d), exit 1 with no answer in %d, exit 1 at t_max disagreeing in %d, "
+           "a wrong answer with exit 0 in %d\n",
+           found, s_ok, imp_ok, refused, tmax_off, wrong);
     CHECK(found > 0);
-    CHECK(s_ok + refused >= 0.7 * found); /* a floor, not issue 9's goal */
+    CHECK(s_ok + refused + tmax_off == found); /* nothing else */
+    CHECK(wrong == 0);
+    CHECK(s_ok > found / 2); /* a floor against refusing everything */
 }
 
 static MoleParams point_b_params(void)
