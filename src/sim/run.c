@@ -198,11 +198,17 @@ static bool at_rest(const Driver* d, const Sample* cur, const OdeStepInfo* info)
         return false;
     const OdeSim* s = d->s;
     double wh2 = fastest_w2(p) * d->h * d->h;
-    MoleRestLoads r = {.hammer_on = d->hammer_on,
+    /* a hammer at the anvil that nothing presses on it (the force spring let go) rests only
+     * when it moves with the housing as the contact rows hold it (SIM_V_STUCK): one drifting
+     * off at 1e-4 m/s flies to the spring and comes back to strike again */
+    bool pressed = ode_sim_compression(s, cur->y) > 0 || (s->soil_on && s->g_axis > 0);
+    bool hammer_on = d->hammer_on &&
+                     (pressed || fabs(cur->y[3 + B_HAMMER] - cur->y[3 + B_HOUSING]) < SIM_V_STUCK);
+    MoleRestLoads r = {.hammer_on = hammer_on,
                        .supp_on = supp_on_plug(d, cur, info),
                        .fs = mole_params_static_friction(p, cur->y[B_HOUSING]) + s->soil.R_shaft,
                        .g_axis = s->soil_on ? s->g_axis : 0.0,
-                       .F_group = ode_sim_group_load(s, cur->y, d->hammer_on),
+                       .F_group = ode_sim_group_load(s, cur->y, hammer_on),
                        .e_rel = 0.5 * wh2};
     return mole_rest_proven(p, cur->y, &r);
 }
