@@ -6,7 +6,8 @@
  * beyond 1e-3 mm) is skipped: no engine can agree there. On the others ode at its default step
  * must give S within 1% of |S| + 0.01 mm (design.md 5) and the same impacts faster than
  * 1 cm/s (count and bodies, in order) on at least 95% of them (issue 9). Measured on all 300:
- * 242 and 236 of 245 (before this work, on the first 20 draws: 5 and 0 of 49). ctest runs
+ * 243 and 236 of 245 (242 and 236 before the inner contacts' rest fixes; before this work, on
+ * the first 20 draws: 5 and 0 of 49). ctest runs
  * the first 20 draws (60 strokes, 49 compared: 49 and 47); MOLE_FULL=1 runs all 100 draws
  * (300 strokes, about 2.5 min on the loaded machine: the full stroke refines its step).
  *
@@ -41,6 +42,7 @@ static void cross_check_groups(int groups)
     draw_rng = 12345; /* test_fullstroke's cross-check draws, whatever ran before */
     const double es[3] = {1.0, 0.8, 0.6};
     int total = 0, chaotic = 0, compared = 0, s_ok = 0, imp_ok = 0, ode_fail = 0, inner = 0;
+    int wrong = 0; /* a disagreeing answer with exit 0 (issue 13): t_max is exit 1 */
     double worst_rel = 0;
     for (int i = 0; i < groups; i++) {
         MoleParams p = draw_table2();
@@ -78,6 +80,7 @@ static void cross_check_groups(int groups)
             bool imp_same = sa.impacts_fast == so.impacts_fast && strncmp(fa, fo, nf) == 0;
             s_ok += s_same;
             imp_ok += imp_same;
+            wrong += st_o == MOLE_OK && !s_same;
             worst_rel = fmax(worst_rel, dS / tol);
             if (!s_same || !imp_same)
                 fprintf(stderr,
@@ -91,12 +94,14 @@ static void cross_check_groups(int groups)
         }
     }
     printf("ode full stroke: %d strokes, %d chaotic, %d compared: S within 1%% + 0.01 mm in %d, "
-           "same fast impacts in %d, ode failed in %d; worst |dS| / tolerance %.3g; exact "
-           "strokes with a hammer-suppressor or suppressor-plug impact: %d\n",
-           total, chaotic, compared, s_ok, imp_ok, ode_fail, worst_rel, inner);
+           "same fast impacts in %d, ode failed in %d, a wrong answer with exit 0 in %d; worst "
+           "|dS| / tolerance %.3g; exact strokes with a hammer-suppressor or suppressor-plug "
+           "impact: %d\n",
+           total, chaotic, compared, s_ok, imp_ok, ode_fail, wrong, worst_rel, inner);
     CHECK(compared > 0);
     CHECK(s_ok >= 0.95 * compared);
     CHECK(imp_ok >= 0.95 * compared);
+    CHECK(wrong == 0); /* measured on all 300: the 2 misses in S reach t_max (exit 1) */
 }
 
 static void cross_check(void)
