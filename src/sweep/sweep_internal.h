@@ -48,6 +48,7 @@ typedef struct ChunkHead {
     int32_t pad;
     int64_t max_group, min_group; /* -1: no finished group in the chunk */
     double max_S, min_S;          /* m, as printed (parsed back from the row's text) */
+    int64_t chunk;                /* its index (forked workers: set by the worker) */
 } ChunkHead;
 
 /* everything a worker needs to compute rows; read-only after setup, so forked processes
@@ -127,13 +128,22 @@ void sweep_header_line(const MoleGrid* g, const MoleSweepOptions* opt, uint64_t 
 typedef struct SweepOutput {
     FILE* f;
     int fd;
+    char* buf; /* f's buffer, SWEEP_OUT_BUFFER bytes (NULL: stdio's own) */
+    size_t unsynced; /* bytes written since the last writeback was started */
     char part[4096];
 } SweepOutput;
+
+/* the output stream's buffer */
+#define SWEEP_OUT_BUFFER (256 * 1024)
 
 /* opens OUT for this command: 1 when OUT is already complete (summary filled), 0 when rows
  * from *resume_at on are to be written to o->f, < 0 (a MoleStatus) on refusal or error */
 int sweep_output_open(const char* path, const char* header, const MoleGrid* g, long lo, long hi,
                       SweepOutput* o, long* resume_at, MoleSweepSummary* sum, MoleError* err);
+/* after `bytes` more of rows went to o->f: every SWEEP_WRITEBACK bytes, starts the disk
+ * writing them (where the system can; the commit's fsync still waits for all) */
+#define SWEEP_WRITEBACK (1024 * 1024)
+void sweep_output_wrote(SweepOutput* o, size_t bytes);
 /* makes the complete file appear under its name */
 MoleStatus sweep_output_commit(SweepOutput* o, const char* path, MoleError* err);
 /* closes without committing (the .part stays for a rerun) */
@@ -144,6 +154,7 @@ void sweep_output_close(SweepOutput* o);
 /* the writing process's end: the sink writes payloads, folds statistics and reports progress */
 typedef struct SweepSink {
     FILE* f; /* NULL: rows are dropped (summary only) */
+    SweepOutput* out; /* f's output file; NULL when f is a stream or NULL */
     MoleSweepSummary* sum;
     const MoleSweepOptions* opt;
     long total, done; /* groups of the run, groups written (this call + resumed) */
