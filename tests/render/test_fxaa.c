@@ -8,6 +8,7 @@
 
 #include "harness.h"
 #include "molesim/render.h"
+#include "osmesa_probe.h"
 
 enum { W = 320, H = 180 };
 
@@ -33,16 +34,8 @@ int main(void)
     MoleRenderer* fx = make(MOLE_AA_FXAA);
     MoleRenderer* no = fx ? make(MOLE_AA_NONE) : NULL;
     if (!fx || !no) {
-        /* only a missing OSMesa context is a skip; anything else is a failure */
-        MoleRendererDef def = mole_renderer_default();
-        def.width = W, def.height = H;
-        MoleError err = {{0}};
-        MoleRenderer* probe = mole_renderer_create(&def, &err);
-        if (!probe && strstr(err.msg, "OSMesa")) {
-            printf("skipped: %s\n", err.msg);
+        if (osmesa_absent())
             return 77;
-        }
-        mole_renderer_destroy(probe);
         CHECK(fx != NULL && no != NULL);
         return mole_test_exit();
     }

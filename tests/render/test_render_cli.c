@@ -9,6 +9,7 @@
 
 #include "harness.h"
 #include "molesim/render.h"
+#include "osmesa_probe.h"
 
 /* runs a shell command, returns its exit code (-1 if it did not exit) */
 static int run(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
@@ -150,16 +151,8 @@ int main(void)
         fprintf(stderr, "MOLESIM and MOLE_SCENES_DIR must be set (ctest sets them)\n");
         return 1;
     }
-    /* OSMesa truly absent: skip, as the frame test does */
-    MoleRendererDef def = mole_renderer_default();
-    def.width = def.height = 16;
-    MoleError err = {{0}};
-    MoleRenderer* probe = mole_renderer_create(&def, &err);
-    if (!probe && strstr(err.msg, "OSMesa")) {
-        printf("skipped: %s\n", err.msg);
+    if (osmesa_absent()) /* OSMesa truly absent: skip, as the frame test does */
         return 77;
-    }
-    mole_renderer_destroy(probe);
     char dir[256];
     snprintf(dir, sizeof dir, "/tmp/molesim-test-render-XXXXXX");
     CHECK(mkdtemp(dir) != NULL);
