@@ -3,7 +3,7 @@
  * 1% |S| + 0.01 mm (same end), or exits 1 naming why. Groups where analytic and rk45 disagree
  * are the exact engine's (issue 13 item 1) and are counted apart.
  *
- * usage: ode_groups [N [SEED [full]]]   prints one line per class, then every disagreeing group as
+ * usage: [MOLE_GROUPS=,i,j,] ode_groups [N [SEED [full]]]   prints one line per class, then every disagreeing group as
  * `--set` arguments; exit 0 when no group disagrees. Each group runs in a forked child with a
  * wall-clock limit, so a hang is counted, not suffered. */
 #define _POSIX_C_SOURCE 200809L
@@ -200,9 +200,15 @@ int main(int argc, char** argv)
     snprintf(label, sizeof label, "seed %s, %s", argc > 2 ? argv[2] : "13",
              full ? "each documented range whole" : "6 decades below each range's top");
     long count[C_COUNT] = {0};
+    /* MOLE_GROUPS=",19,47,": judge only those groups of the stream (a rerun of a report's) */
+    const char* only = getenv("MOLE_GROUPS");
     for (long g = 0; g < n; g++) {
         char text[RANGE_COUNT][32];
         draw_group(&seed, full, text);
+        char mark[32];
+        snprintf(mark, sizeof mark, ",%ld,", g);
+        if (only && !strstr(only, mark))
+            continue;
         MoleParams p = mole_params_paper();
         MoleError err = {{0}};
         for (size_t i = 0; i < RANGE_COUNT; i++)
