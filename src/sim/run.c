@@ -267,6 +267,11 @@ static double pick_step(const MoleParams* p, const MoleRunOptions* opt, const Mo
  * item 3), never guessed. */
 #define ODE_MASS_MIN 1e-11     /* kg */
 #define ODE_MASS_RATIO_MAX 2e9 /* heaviest / lightest */
+/* the hammer's travel G is a gap between two geoms; ODE keeps contacts within its surface
+ * layer (SIM_SURFACE_LAYER) and the landed impact aims inside it, so a gap below the layer is
+ * not resolved: measured on ode_groups' full draw, G = 2.4e-8 and 1.1e-9 m ended "stopped"
+ * at S = 4.5e-15 and 2.2e-18 m in 23 steps where the exact engine reaches t_max (exit 0) */
+#define ODE_GAP_MIN SIM_SURFACE_LAYER
 
 static MoleStatus check_resolvable(const MoleParams* p, MoleError* err)
 {
@@ -281,6 +286,12 @@ static MoleStatus check_resolvable(const MoleParams* p, MoleError* err)
                           "ode engine cannot resolve this system: mass ratio %.3g beyond the "
                           "%g its constraint solver handles (use --engine analytic)",
                           hi / lo, ODE_MASS_RATIO_MAX);
+    if (!(p->gap >= ODE_GAP_MIN))
+        return mole_error(err, MOLE_ERR_LIMIT,
+                          "ode engine cannot resolve this system: the hammer's travel G = %g mm "
+                          "is below the %g mm surface layer of its contacts (use --engine "
+                          "analytic)",
+                          p->gap / MOLE_MM, ODE_GAP_MIN / MOLE_MM);
     /* measured against the exact engine: a full stroke in a soil came out 5.7% deep in loose
      * sand with its dt and dt/2 runs agreeing, so the step check cannot catch it; until the
      * two agree, refuse rather than print it (the paper rule in a soil agrees to 2e-3 mm) */

@@ -179,6 +179,14 @@ static void test_tiny_masses(void)
     CHECK_CONTAINS(err.msg, "mass ratio");
     static const Set ratio9[] = {{"M2", "1e-9"}}; /* ratio 1.1e9: still within tolerance */
     check_agrees("mass ratio 1.1e9", group(ratio9, 1));
+    /* a hammer travel below the contacts' surface layer (1e-6 m) is refused; at the layer
+     * itself the stroke agrees (S 0.0446 against 0.0448 mm) */
+    p = mole_params_paper();
+    p.gap = 0.999e-6;
+    CHECK(mole_ode_run(&p, NULL, &o, &err) == MOLE_ERR_LIMIT);
+    CHECK_CONTAINS(err.msg, "surface layer");
+    static const Set gap_floor[] = {{"gap", "0.001"}};
+    check_agrees("gap 0.001 mm", group(gap_floor, 1));
     /* all three masses at the floor, 1e-11 kg: friction (mu g M) shrinks with the masses
      * while the springs' accelerations grow, so below 1e-6 kg S tends to its frictionless
      * limit (friction's share is 1e-5 at 1e-6 kg): the reference is analytic at 1e-6 kg
