@@ -4,8 +4,10 @@
  * body's quaternion has become NaN inside dWorldStep) through dDebug, which calls the debug
  * handler and then abort()s; dError does the same. ODE's own error.cpp names longjmp out of
  * the handler as the way to recover. Only that step is abandoned: the caller reports the
- * stroke as diverged (exit 1) and destroys its world, which is never stepped again. The jump
- * target is per thread, so strokes in several threads each catch their own. */
+ * stroke as diverged (exit 1) and destroys its world, which is never stepped again. What the
+ * abandoned frames held is lost: ODE's job record for the step, 80 bytes a failure (LSan sees
+ * it: tests/sim/lsan-ode-trap.supp). The jump target is per thread, so strokes in several
+ * threads each catch their own. */
 #include "sim_internal.h"
 
 #include <pthread.h>

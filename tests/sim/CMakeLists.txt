@@ -9,6 +9,8 @@ target_link_libraries(test_ode_regression PRIVATE mole_sim mole_analytic)
 
 mole_test(test_ode_guards unit test_ode_guards.c ${CMAKE_SOURCE_DIR}/src/sim/ccd_count.c)
 target_link_libraries(test_ode_guards PRIVATE mole_sim mole_analytic PkgConfig::ODE_T ${CMAKE_DL_LIBS})
+set_property(TEST test_ode_guards APPEND PROPERTY ENVIRONMENT
+  "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan-ode-trap.supp")
 
 mole_test(test_ode_determinism regression test_ode_determinism.c)
 target_link_libraries(test_ode_determinism PRIVATE mole_sim Threads::Threads)
