@@ -269,7 +269,8 @@ MoleStatus mole_damped_segment(DampedCache* cache, const Dynamics* d, const Even
 typedef struct Rk45Options {
     double rtol, atol;
     double h;            /* step carried from one segment to the next; 0 = pick one */
-    long max_steps;
+    long max_steps;      /* the stroke's budget, over all its segments */
+    long spent;          /* steps taken by the stroke's earlier segments */
 } Rk45Options;
 
 MoleStatus mole_rk45_segment(void* ctx, const Dynamics* d, const EventFn* ev, int nev,

@@ -274,9 +274,13 @@ MoleStatus mole_rk45_segment(void* ctx, const Dynamics* d, const EventFn* ev, in
     res->fired = -1;
     res->extremum_count = 0; /* extrema are returned as terminal events: the driver restarts */
     while (t < t_limit) {
-        if (++steps > o->max_steps)
+        /* the budget is the stroke's: a stroke of many regimes (10,000 at most) must not
+         * take it once per regime (measured: one ran 300 s of CPU without an end) */
+        if (++steps + o->spent > o->max_steps) {
+            o->spent += steps;
             return mole_error(err, MOLE_ERR_LIMIT, "rk45 took more than %ld steps by t = %g s",
                               o->max_steps, t);
+        }
         double hs = fmin(h, t_limit - t);
         double en = dp_step(d, &s, hs, o->rtol, o->atol);
         if (!isfinite(en))
@@ -322,6 +326,7 @@ MoleStatus mole_rk45_segment(void* ctx, const Dynamics* d, const EventFn* ev, in
             res->fired = first;
             res->t = t_end;
             res->steps = steps;
+            o->spent += steps;
             o->h = hs;
             return MOLE_OK;
         }
@@ -333,6 +338,7 @@ MoleStatus mole_rk45_segment(void* ctx, const Dynamics* d, const EventFn* ev, in
     res->t = t_limit;
     memcpy(res->y, s.y0, sizeof res->y);
     res->steps = steps;
+    o->spent += steps;
     o->h = h;
     return MOLE_OK;
 }

@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "analytic/analytic.h"
+#include "analytic/analytic_internal.h"
 #include "harness.h"
 
 typedef struct Corner {
@@ -171,6 +172,28 @@ static void micro_strokes(void)
     }
 }
 
+/* rk45's step budget is the stroke's, not each regime's: ode_groups' full draw, seed 2026,
+ * group 359 (a 1.4 ug suppressor on a 6.3 N/mm brake spring, 5 s) changes regime thousands of
+ * times and ran 300 s of CPU without an end when every segment had 1e7 steps of its own */
+static void rk45_budget_per_stroke(void)
+{
+    MoleParams p = mole_params_paper();
+    p.M0 = 1.38233e-09, p.M1 = 0.00818529, p.M2 = 6.72425;
+    p.k0 = 6334.4 * MOLE_N_PER_MM, p.k1 = 8.86598e-05 * MOLE_N_PER_MM;
+    p.preload = 0.121587 * MOLE_MM, p.gap = 5.30349e-06 * MOLE_MM;
+    p.mu = p.mu_s = 3.62333e-11, p.N = 169.359, p.g = 1.26194e-06, p.e = 0.639945;
+    p.t_max = 4.92927;
+    MoleError err = {{0}};
+    CHECK(mole_params_validate(&p, &err) == MOLE_OK);
+    MoleRunOptions used = mole_engine_options(MOLE_ENGINE_RK45, &p, NULL);
+    Rk45Options o = {.rtol = used.rtol, .atol = used.atol, .max_steps = 100000};
+    MoleStroke s;
+    mole_stroke_init(&s, MOLE_ENGINE_RK45);
+    CHECK(mole_hybrid_run(&p, mole_rk45_segment, &o, NULL, &s, &err) == MOLE_ERR_LIMIT);
+    CHECK_CONTAINS(err.msg, "more than 100000 steps");
+    CHECK(o.spent <= o.max_steps + 1);
+}
+
 int main(int argc, char** argv)
 {
     MOLE_RUN(range_corners);
@@ -178,5 +201,6 @@ int main(int argc, char** argv)
     MOLE_RUN(mass_ratio_corner);
     MOLE_RUN(friction_corner);
     MOLE_RUN(micro_strokes);
+    MOLE_RUN(rk45_budget_per_stroke);
     return mole_test_exit();
 }
