@@ -977,12 +977,18 @@ static MoleStatus run_refined(const MoleParams* p, const MoleRunOptions* opt, do
             *stats = fine_stats;
     }
     if (st == MOLE_OK) {
+        /* the coarser run may have failed (a guard, ODE's own error): it has no S to show */
+        char coarse[96];
+        if (prev->end == MOLE_END_NONE)
+            snprintf(coarse, sizeof coarse, "no answer at dt %g s", 2 * h);
+        else
+            snprintf(coarse, sizeof coarse, "S %.6g mm, end %s at dt %g s",
+                     prev->displacement / MOLE_MM, mole_end_name(prev->end), 2 * h);
         st = mole_error(err, MOLE_ERR_LIMIT,
-                        "ode engine: the stroke does not settle as the step shrinks (S %.6g mm, "
-                        "end %s at dt %g s; %.6g mm, %s at %g s; tolerance 1%% + 0.01 mm): too "
-                        "sensitive to its step for this engine; use --engine analytic",
-                        prev->displacement / MOLE_MM, mole_end_name(prev->end), 2 * h,
-                        out->displacement / MOLE_MM, mole_end_name(out->end), h);
+                        "ode engine: the stroke does not settle as the step shrinks (%s; %.6g "
+                        "mm, %s at %g s; tolerance 1%% + 0.01 mm): too sensitive to its step "
+                        "for this engine; use --engine analytic",
+                        coarse, out->displacement / MOLE_MM, mole_end_name(out->end), h);
         out->end = MOLE_END_NONE; /* no answer: nothing to write */
     }
     free(prev);
