@@ -42,8 +42,7 @@ static void probe_pair(MoleColliderProbe* e, const char* pair, const char* use, 
 
 int mole_ode_probe_colliders(MoleColliderProbe* out, int max)
 {
-    dInitODE2(0);
-    dAllocateODEDataForThread(dAllocateMaskAll);
+    ode_open();
     MoleGeometry g = mole_geometry_hit1();
     /* the engine's own pairs with the engine's sizes, overlapping by 1 um */
     dGeomID hammer = dCreateCylinder(0, g.hammer_radius, g.hammer_length);
@@ -80,7 +79,7 @@ int mole_ode_probe_colliders(MoleColliderProbe* out, int max)
     dGeomDestroy(capsule);
     dGeomDestroy(box);
     dGeomDestroy(sphere);
-    dCloseODE();
+    ode_close();
     if (n > max)
         n = max;
     memcpy(out, e, (size_t)n * sizeof e[0]);

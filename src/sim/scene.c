@@ -121,8 +121,7 @@ MoleStatus ode_sim_init(OdeSim* s, const MoleParams* p, bool naive, MoleError* e
 
     /* ODE's init is reference counted: each stroke takes and releases one reference, so the
      * library needs no process-wide set-up by the caller */
-    dInitODE2(0);
-    dAllocateODEDataForThread(dAllocateMaskAll);
+    ode_open();
     s->world = dWorldCreate();
     /* the weight presses the housing on the bar: its normal part g cos(theta) on an axis
      * inclined by a soil's theta (the friction's weight term, molesim/soil.h) */
@@ -224,7 +223,7 @@ void ode_sim_deinit(OdeSim* s)
     else
         dThreadingFreeImplementation(s->threading);
     dWorldDestroy(s->world); /* destroys bodies and joints */
-    dCloseODE();
+    ode_close();
     s->world = NULL;
 }
 

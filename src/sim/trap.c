@@ -1,4 +1,7 @@
-/* sim: ODE's internal errors as a failed step instead of abort().
+/* sim: ODE's process-wide state. Its init and close (a reference count that is not
+ * thread-safe: two threads starting strokes at once tripped "m_defaultThreadingImpl == NULL" in
+ * initializeDefaultThreading under ASan, test_ode_determinism), taken under one lock; and its
+ * internal errors as a failed step instead of abort().
  *
  * ODE reports a broken invariant (e.g. "!bSafeNormalize4Fault" in dxNormalize4 when a
  * body's quaternion has become NaN inside dWorldStep) through dDebug, which calls the debug
@@ -62,4 +65,21 @@ void ode_trap_keep(dThreadingImplementationID threading)
     if (kept_count < KEPT_MAX)
         kept[kept_count++] = threading;
     pthread_mutex_unlock(&kept_lock);
+}
+
+static pthread_mutex_t init_lock = PTHREAD_MUTEX_INITIALIZER;
+
+void ode_open(void)
+{
+    pthread_mutex_lock(&init_lock);
+    dInitODE2(0);
+    dAllocateODEDataForThread(dAllocateMaskAll);
+    pthread_mutex_unlock(&init_lock);
+}
+
+void ode_close(void)
+{
+    pthread_mutex_lock(&init_lock);
+    dCloseODE();
+    pthread_mutex_unlock(&init_lock);
 }
