@@ -75,10 +75,19 @@ static dGeomID make_cylinder(dBodyID b, double radius, double length, double off
 /* the pairs of geoms that can touch, as an ODE space pairs them: on different bodies, with
  * one's category bits in the other's collide bits (tube-bar, hammer-anvil; the plug and the
  * suppressor match nothing) */
+/* every geom of the scene, for the pairing and the teardown */
+enum { SCENE_GEOMS = 6 };
+static void scene_geoms(const OdeSim* s, dGeomID g[SCENE_GEOMS])
+{
+    dGeomID all[SCENE_GEOMS] = {s->tube, s->anvil, s->plug, s->supp_geom, s->hammer_geom, s->bar};
+    memcpy(g, all, sizeof all);
+}
+
 static void collision_pairs(OdeSim* s)
 {
-    dGeomID g[] = {s->tube, s->anvil, s->plug, s->supp_geom, s->hammer_geom, s->bar};
-    int n = (int)(sizeof g / sizeof g[0]);
+    dGeomID g[SCENE_GEOMS];
+    scene_geoms(s, g);
+    int n = SCENE_GEOMS;
     s->pair_count = 0;
     for (int i = 0; i < n; i++)
         for (int j = i + 1; j < n; j++) {
@@ -214,8 +223,9 @@ void ode_sim_deinit(OdeSim* s)
     if (!s->world)
         return;
     dJointGroupDestroy(s->contact_group);
-    dGeomID geoms[] = {s->tube, s->anvil, s->plug, s->supp_geom, s->hammer_geom, s->bar};
-    for (size_t i = 0; i < sizeof geoms / sizeof geoms[0]; i++)
+    dGeomID geoms[SCENE_GEOMS];
+    scene_geoms(s, geoms);
+    for (int i = 0; i < SCENE_GEOMS; i++)
         dGeomDestroy(geoms[i]);
     dWorldSetStepThreadingImplementation(s->world, NULL, NULL);
     if (s->abandoned)

@@ -131,13 +131,13 @@ void ode_sim_deinit(OdeSim* s);
  * error in why): the scene is then only fit for ode_sim_deinit. */
 bool ode_sim_step(OdeSim* s, double h, OdeStepInfo* info, char* why, size_t why_size);
 
-/* dInitODE2 + this thread's ODE data, and dCloseODE, serialised across threads (trap.c): the
- * only way this module starts and ends ODE */
+/* dInitODE2 + this thread's ODE data + the error handlers of ode_trap_call, and dCloseODE,
+ * serialised across threads (trap.c): the only way this module starts and ends ODE */
 void ode_open(void);
 void ode_close(void);
 
-/* fn(arg) with ODE's error and debug handlers turned from abort() into a false return
- * (src/sim/trap.c), the message in why */
+/* fn(arg) with ODE's error and debug handlers (set by ode_open) turned from abort() into a
+ * false return (src/sim/trap.c), the message in why */
 bool ode_trap_call(void (*fn)(void*), void* arg, char* why, size_t why_size);
 
 /* a threading implementation left mid-step by a trapped failure: ODE asserts if it is

@@ -38,8 +38,6 @@ static void on_ode_failure(int num, const char* msg, va_list ap)
 
 bool ode_trap_call(void (*fn)(void*), void* arg, char* why, size_t why_size)
 {
-    dSetErrorHandler(on_ode_failure);
-    dSetDebugHandler(on_ode_failure);
     jmp_buf target;
     if (setjmp(target) != 0) {
         trap_target = NULL;
@@ -57,29 +55,32 @@ bool ode_trap_call(void (*fn)(void*), void* arg, char* why, size_t why_size)
 #define KEPT_MAX 64
 static dThreadingImplementationID kept[KEPT_MAX];
 static int kept_count;
-static pthread_mutex_t kept_lock = PTHREAD_MUTEX_INITIALIZER;
+/* one lock for ODE's process-wide state: its init count, its handlers, the kept list */
+static pthread_mutex_t ode_lock = PTHREAD_MUTEX_INITIALIZER;
 
 void ode_trap_keep(dThreadingImplementationID threading)
 {
-    pthread_mutex_lock(&kept_lock);
+    pthread_mutex_lock(&ode_lock);
     if (kept_count < KEPT_MAX)
         kept[kept_count++] = threading;
-    pthread_mutex_unlock(&kept_lock);
+    pthread_mutex_unlock(&ode_lock);
 }
-
-static pthread_mutex_t init_lock = PTHREAD_MUTEX_INITIALIZER;
 
 void ode_open(void)
 {
-    pthread_mutex_lock(&init_lock);
+    pthread_mutex_lock(&ode_lock);
     dInitODE2(0);
     dAllocateODEDataForThread(dAllocateMaskAll);
-    pthread_mutex_unlock(&init_lock);
+    /* once for the process would do; here it is on the path every stroke takes, off the
+     * step's */
+    dSetErrorHandler(on_ode_failure);
+    dSetDebugHandler(on_ode_failure);
+    pthread_mutex_unlock(&ode_lock);
 }
 
 void ode_close(void)
 {
-    pthread_mutex_lock(&init_lock);
+    pthread_mutex_lock(&ode_lock);
     dCloseODE();
-    pthread_mutex_unlock(&init_lock);
+    pthread_mutex_unlock(&ode_lock);
 }

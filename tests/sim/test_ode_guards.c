@@ -31,7 +31,9 @@ static void test_internal_error(void)
 {
     int seven = 7;
     char why[200] = "";
+    ode_open(); /* sets the handlers */
     CHECK(!ode_trap_call(raise_ode_debug, &seven, why, sizeof why));
+    ode_close();
     CHECK_CONTAINS(why, "ODE internal error 1: raised by the test, 7");
     /* a 0.94 ug housing under a 1.7 kg hammer (ratio 1.8e9, inside the 2e9 the engine takes):
      * at dt 4e-7 s dWorldStep's quaternion normalisation fails (it aborted the process before);
